@@ -1,0 +1,59 @@
+#include "command.hpp"
+
+#include <iostream>
+
+#include "cropnav/core/host.hpp"
+
+namespace po = boost::program_options;
+
+namespace cropnav::cli {
+
+std::vector<CommandInfo>& command_registry() {
+  static std::vector<CommandInfo> registry;
+  return registry;
+}
+
+bool parse_command_line(const std::vector<std::string>& args,
+                        const po::options_description& options,
+                        const po::positional_options_description& positional,
+                        const std::string& usage, po::variables_map& vm, int& exit_code) {
+  po::options_description all(options);
+  all.add_options()("help,h", "show this help");
+  try {
+    po::store(po::command_line_parser(args).options(all).positional(positional).run(), vm);
+    if (vm.count("help")) {
+      std::cout << "usage: " << usage << "\n\n" << all << "\n";
+      exit_code = kExitOk;
+      return false;
+    }
+    po::notify(vm);
+  } catch (const po::error& e) {
+    std::cerr << "cropnav: " << e.what() << "\nusage: " << usage << "\n(see --help)\n";
+    exit_code = kExitUsage;
+    return false;
+  }
+  return true;
+}
+
+std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
+  std::vector<Override> overrides;
+  for (const auto& text : sets) overrides.push_back(parse_override(text));
+  return overrides;
+}
+
+int run_guarded(const std::string& command, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const ConfigError& e) {
+    std::cerr << "cropnav " << command << ": error: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const PluginError& e) {
+    std::cerr << "cropnav " << command << ": error: " << e.what() << "\n";
+    return kExitRuntime;
+  } catch (const std::exception& e) {
+    std::cerr << "cropnav " << command << ": error: " << e.what() << "\n";
+    return kExitRuntime;
+  }
+}
+
+}  // namespace cropnav::cli

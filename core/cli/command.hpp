@@ -1,0 +1,57 @@
+// The registry of `cropnav` sub-commands. Each command is one .cpp file in this folder that
+// registers itself with CROPNAV_COMMAND; main.cpp dispatches on the first argument.
+#pragma once
+
+#include <boost/program_options.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cropnav/core/config.hpp"
+
+namespace cropnav::cli {
+
+constexpr int kExitOk = 0;       // success
+constexpr int kExitRuntime = 1;  // the job ran and failed (field not completed, I/O error, ...)
+constexpr int kExitUsage = 2;    // bad command line or configuration
+
+/// args: everything after the command name. Return the exit code.
+using CommandFn = std::function<int(const std::vector<std::string>& args)>;
+
+struct CommandInfo {
+  std::string name;
+  std::string summary;  // one line for `cropnav --help`
+  CommandFn run;
+};
+
+std::vector<CommandInfo>& command_registry();
+
+struct CommandRegistrar {
+  CommandRegistrar(std::string name, std::string summary, CommandFn run) {
+    command_registry().push_back({std::move(name), std::move(summary), std::move(run)});
+  }
+};
+
+#define CROPNAV_CONCAT_(a, b) a##b
+#define CROPNAV_CONCAT(a, b) CROPNAV_CONCAT_(a, b)
+/// CROPNAV_COMMAND("name", "summary", function) at namespace scope in a cli/*.cpp file.
+#define CROPNAV_COMMAND(NAME, SUMMARY, FN) \
+  static ::cropnav::cli::CommandRegistrar CROPNAV_CONCAT(cropnav_command_, __LINE__)(NAME, SUMMARY, FN)
+
+/// Parses `args` with `options` (and positional names), printing `usage` + options for
+/// --help. Returns true when the command should go on; otherwise sets exit_code (0 after
+/// --help, 2 after a usage error, with the message on stderr).
+bool parse_command_line(const std::vector<std::string>& args,
+                        const boost::program_options::options_description& options,
+                        const boost::program_options::positional_options_description& positional,
+                        const std::string& usage, boost::program_options::variables_map& vm,
+                        int& exit_code);
+
+/// `--set KEY=VALUE` strings -> overrides (ConfigError on a malformed one).
+std::vector<Override> parse_overrides(const std::vector<std::string>& sets);
+
+/// Runs body, turning ConfigError into exit 2 and PluginError / other exceptions into exit 1,
+/// each with a one-line "cropnav COMMAND: error: ..." on stderr.
+int run_guarded(const std::string& command, const std::function<int()>& body);
+
+}  // namespace cropnav::cli
