@@ -99,7 +99,8 @@ Node convert(const YAML::Node& yaml, const std::string& file) {
         if (node.find(key)) fail(key_loc, key, "duplicate key");
         Node child = convert(item.second, file);
         child.key_loc = key_loc;
-        if (child.loc.line == 0) child.loc = key_loc;  // null values have no mark of their own
+        // yaml-cpp marks an empty value at the next token; the key is where the user looks.
+        if (child.kind == Node::Kind::kNull || child.loc.line == 0) child.loc = key_loc;
         node.map.emplace_back(key, std::move(child));
       }
       break;

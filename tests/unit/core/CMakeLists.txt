@@ -1,0 +1,12 @@
+cropnav_add_test(cropnav_core_tests
+  SOURCES test_params.cpp test_host.cpp test_config.cpp test_config_corpus.cpp
+          test_camera_model.cpp test_cli.cpp
+  LIBS Boost::filesystem)
+add_dependencies(cropnav_core_tests cropnav_test_plugins cropnav)
+target_compile_definitions(cropnav_core_tests PRIVATE
+  CROPNAV_CORE_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+# The navigation engineer's tests (navigation scheme, evaluator) live in their own list.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists-nav.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists-nav.cmake)
+endif()
