@@ -52,8 +52,9 @@ endfunction()
 
 add_subdirectory(core)
 # Modules are added when present, so each can land on its own.
-foreach(module simulator detectors/exg detectors/hough plugins/ibvs plugins/pd plugins/ros1
-               robots/husky robots/bonnbot)
+set(CROPNAV_MODULES "simulator;detectors/exg;detectors/hough;plugins/ibvs;plugins/pd;plugins/ros1;robots/husky;robots/bonnbot"
+    CACHE STRING "modules to build (all by default)")
+foreach(module ${CROPNAV_MODULES})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,0 +1,639 @@
+// `cropnav sweep SWEEP.yaml [--jobs N] [--out DIR]`: a grid of scenario overrides times seeds,
+// each run its own `cropnav run` process, N at a time, resumable, with summary tables and plots.
+//
+// Sweep file:
+//   scenario: ../paper_test_field.yaml        # relative to the sweep file
+//   seeds: [0, 1, 2]                          # or {from: 0, to: 4}
+//   run_time_limit_s: 1800                    # wall-clock limit of one run (then: failed)
+//   set: {controller.params.x: 1}             # fixed overrides for every run
+//   grid:                                     # every combination, in this order
+//     robot.params.front_camera.tilt_deg,robot.params.back_camera.tilt_deg: {from: 50, to: 90,
+//     step: 2.5} navigation.row_spacing: [assumed, estimate] scenario: [field1.yaml, field2.yaml]
+//     # the scenario itself can be an axis
+//   paper_range: [62, 80]                     # optional: shaded on the plots (paper: 100 %)
+//   x_label: "actual camera tilt (deg)"       # optional
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <boost/dll/runtime_symbol_info.hpp>
+#include <boost/filesystem.hpp>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "command.hpp"
+#include "flat_json.hpp"
+#include "gnuplot.hpp"
+
+namespace po = boost::program_options;
+namespace fs = boost::filesystem;
+
+namespace cropnav::cli {
+namespace {
+
+volatile sig_atomic_t g_interrupted = 0;
+void on_interrupt(int) { g_interrupted = 1; }
+
+struct Axis {
+  std::vector<std::string> keys;  // several keys take the same value (e.g. both camera tilts)
+  std::vector<std::string> values;
+};
+
+struct SweepSpec {
+  std::string file;
+  std::string scenario;  // absolute or relative to cwd, already resolved
+  std::vector<std::int64_t> seeds{0};
+  double run_time_limit_s = 1800.0;
+  std::vector<std::pair<std::string, std::string>> fixed;
+  std::vector<Axis> axes;
+  std::vector<double> paper_range;
+  std::string x_label;
+};
+
+struct RunSpec {
+  int index = 0;
+  std::string scenario;
+  std::vector<std::pair<std::string, std::string>> axis_values;  // key path -> value
+  std::int64_t seed = 0;
+  std::string dir;
+};
+
+[[noreturn]] void sweep_fail(const std::string& file, const YAML::Node& node,
+                             const std::string& key, const std::string& what) {
+  const YAML::Mark mark = node.Mark();
+  std::string where = file;
+  if (!mark.is_null()) {
+    where += ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+  }
+  throw ConfigError(where + ": " + key + ": " + what);
+}
+
+std::string format_number(double value) {
+  std::ostringstream out;
+  out << std::setprecision(10) << value;
+  return out.str();
+}
+
+std::vector<std::string> read_values(const std::string& file, const YAML::Node& node,
+                                     const std::string& key) {
+  std::vector<std::string> values;
+  if (node.IsSequence()) {
+    for (const auto& item : node) {
+      if (!item.IsScalar()) sweep_fail(file, item, key, "expected scalar values");
+      values.push_back(item.Scalar());
+    }
+  } else if (node.IsMap()) {
+    for (const auto& kv : node) {
+      const std::string k = kv.first.Scalar();
+      if (k != "from" && k != "to" && k != "step") {
+        sweep_fail(file, kv.first, key + "." + k, "unknown key; allowed keys: from, to, step");
+      }
+    }
+    double from = 0, to = 0, step = 1;
+    try {
+      if (!node["from"] || !node["to"]) sweep_fail(file, node, key, "a range needs from and to");
+      from = node["from"].as<double>();
+      to = node["to"].as<double>();
+      if (node["step"]) step = node["step"].as<double>();
+    } catch (const YAML::Exception&) {
+      sweep_fail(file, node, key, "from, to and step must be numbers");
+    }
+    if (!(step > 0) || to < from) sweep_fail(file, node, key, "expected from <= to and step > 0");
+    const int n = static_cast<int>(std::floor((to - from) / step + 1e-9)) + 1;
+    if (n > 100000) sweep_fail(file, node, key, "range has too many values");
+    for (int i = 0; i < n; ++i) values.push_back(format_number(from + i * step));
+  } else if (node.IsScalar()) {
+    values.push_back(node.Scalar());
+  } else {
+    sweep_fail(file, node, key, "expected a list, a {from, to, step} range or a value");
+  }
+  if (values.empty()) sweep_fail(file, node, key, "no values");
+  return values;
+}
+
+std::string resolve_relative(const std::string& sweep_file, const std::string& path) {
+  fs::path p(path);
+  if (p.is_relative()) p = fs::path(sweep_file).parent_path() / p;
+  return p.lexically_normal().string();
+}
+
+SweepSpec load_sweep(const std::string& file) {
+  if (!fs::exists(file)) throw ConfigError(file + ": sweep file not found");
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(file);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ":" +
+                      std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap()) throw ConfigError(file + ": expected a map at the top level");
+  static const std::set<std::string> allowed = {
+      "scenario", "seeds", "run_time_limit_s", "set", "grid", "paper_range", "x_label"};
+  for (const auto& kv : root) {
+    if (!allowed.count(kv.first.Scalar())) {
+      sweep_fail(file, kv.first, kv.first.Scalar(),
+                 "unknown key; allowed keys: scenario, seeds, run_time_limit_s, set, grid, "
+                 "paper_range, x_label");
+    }
+  }
+  SweepSpec spec;
+  spec.file = file;
+  if (root["scenario"]) spec.scenario = resolve_relative(file, root["scenario"].Scalar());
+  if (root["seeds"]) {
+    spec.seeds.clear();
+    for (const auto& v : read_values(file, root["seeds"], "seeds")) {
+      try {
+        spec.seeds.push_back(std::stoll(v));
+      } catch (const std::exception&) {
+        sweep_fail(file, root["seeds"], "seeds", "expected integers, found '" + v + "'");
+      }
+    }
+  }
+  if (root["run_time_limit_s"]) {
+    try {
+      spec.run_time_limit_s = root["run_time_limit_s"].as<double>();
+    } catch (const YAML::Exception&) {
+      sweep_fail(file, root["run_time_limit_s"], "run_time_limit_s", "expected seconds");
+    }
+    if (!(spec.run_time_limit_s > 0)) {
+      sweep_fail(file, root["run_time_limit_s"], "run_time_limit_s", "must be > 0");
+    }
+  }
+  if (const YAML::Node set = root["set"]) {
+    if (!set.IsMap()) sweep_fail(file, set, "set", "expected a map KEY.PATH: VALUE");
+    for (const auto& kv : set) {
+      if (!kv.second.IsScalar())
+        sweep_fail(file, kv.second, "set." + kv.first.Scalar(), "expected a value");
+      spec.fixed.emplace_back(kv.first.Scalar(), kv.second.Scalar());
+    }
+  }
+  if (const YAML::Node grid = root["grid"]) {
+    if (!grid.IsMap()) sweep_fail(file, grid, "grid", "expected a map KEY.PATH: VALUES");
+    for (const auto& kv : grid) {
+      Axis axis;
+      std::stringstream keys(kv.first.Scalar());
+      std::string key;
+      while (std::getline(keys, key, ',')) {
+        if (!key.empty()) axis.keys.push_back(key);
+      }
+      if (axis.keys.empty()) sweep_fail(file, kv.first, "grid", "empty key");
+      axis.values = read_values(file, kv.second, "grid." + kv.first.Scalar());
+      if (axis.keys[0] == "scenario") {
+        for (auto& v : axis.values) v = resolve_relative(file, v);
+      }
+      spec.axes.push_back(axis);
+    }
+  }
+  if (const YAML::Node range = root["paper_range"]) {
+    if (!range.IsSequence() || range.size() != 2) {
+      sweep_fail(file, range, "paper_range", "expected [low, high]");
+    }
+    spec.paper_range = {range[0].as<double>(), range[1].as<double>()};
+  }
+  if (root["x_label"]) spec.x_label = root["x_label"].Scalar();
+  const bool scenario_axis = std::any_of(spec.axes.begin(), spec.axes.end(),
+                                         [](const Axis& a) { return a.keys[0] == "scenario"; });
+  if (spec.scenario.empty() && !scenario_axis) {
+    throw ConfigError(file + ": scenario: missing (give `scenario:` or a `scenario` grid axis)");
+  }
+  return spec;
+}
+
+std::vector<RunSpec> expand(const SweepSpec& spec, const std::string& out_dir) {
+  std::vector<RunSpec> runs;
+  std::vector<size_t> index(spec.axes.size(), 0);
+  while (true) {
+    for (std::int64_t seed : spec.seeds) {
+      RunSpec run;
+      run.index = static_cast<int>(runs.size());
+      run.scenario = spec.scenario;
+      run.seed = seed;
+      for (size_t a = 0; a < spec.axes.size(); ++a) {
+        for (const auto& key : spec.axes[a].keys) {
+          const std::string& value = spec.axes[a].values[index[a]];
+          if (key == "scenario") {
+            run.scenario = value;
+          }
+          run.axis_values.emplace_back(key, value);
+        }
+      }
+      std::ostringstream name;
+      name << "run_" << std::setw(4) << std::setfill('0') << run.index;
+      run.dir = (fs::path(out_dir) / "runs" / name.str()).string();
+      runs.push_back(run);
+    }
+    // Odometer over the axes: the last axis changes fastest.
+    int a = static_cast<int>(spec.axes.size()) - 1;
+    while (a >= 0 && ++index[a] == spec.axes[a].values.size()) index[a--] = 0;
+    if (a < 0) break;
+  }
+  return runs;
+}
+
+std::vector<std::string> run_arguments(const SweepSpec& spec, const RunSpec& run) {
+  std::vector<std::string> args = {
+      "run", run.scenario, "--out", run.dir, "--quiet", "--seed", std::to_string(run.seed)};
+  for (const auto& [key, value] : spec.fixed) args.insert(args.end(), {"--set", key + "=" + value});
+  for (const auto& [key, value] : run.axis_values) {
+    if (key != "scenario") args.insert(args.end(), {"--set", key + "=" + value});
+  }
+  return args;
+}
+
+std::string describe_run(const std::vector<std::string>& args) {
+  std::string text;
+  for (const auto& a : args) text += (text.empty() ? "" : " ") + a;
+  return text;
+}
+
+struct Running {
+  RunSpec run;
+  pid_t pid = -1;
+  std::chrono::steady_clock::time_point started;
+};
+
+pid_t launch(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;
+  // Child: own process group (so a time-out kills the whole run), output to the run's log.
+  ::setpgid(0, 0);
+  FILE* out = std::freopen(log.c_str(), "w", stdout);
+  if (out) ::dup2(::fileno(stdout), ::fileno(stderr));
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(exe.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  ::execv(exe.c_str(), argv.data());
+  std::perror("execv");
+  ::_exit(127);
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+void print_progress(int done, int failed, int total, double elapsed_s, bool tty) {
+  const int width = 30;
+  const int filled = total ? done * width / total : width;
+  std::ostringstream line;
+  line << "[" << std::string(filled, '=') << std::string(width - filled, ' ') << "] " << done << "/"
+       << total << " runs, " << failed << " failed";
+  if (done > 0 && done < total) {
+    const double left_s = elapsed_s / done * (total - done);
+    line << ", about " << static_cast<int>(left_s / 60) << " min " << static_cast<int>(left_s) % 60
+         << " s left";
+  }
+  if (tty) {
+    std::cerr << "\r" << line.str() << "   " << std::flush;
+  } else {
+    std::cerr << line.str() << "\n";
+  }
+}
+
+// metrics.json keys, in the order of the issue; they become summary.csv columns.
+const std::vector<std::string> kMetricKeys = {
+    "completed",    "stop_reason", "rows_total",           "rows_visited",     "visited_pct",
+    "mean_dist_cm", "std_dist_cm", "missed_crops_per_row", "maneuver_space_m", "path_length_m",
+    "sim_time_s",   "wall_time_s", "real_time_factor"};
+// Averaged over seeds in aggregate.csv.
+const std::vector<std::string> kAggregated = {"visited_pct",      "mean_dist_cm",
+                                              "std_dist_cm",      "missed_crops_per_row",
+                                              "maneuver_space_m", "real_time_factor"};
+
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += (c == '"') ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+bool is_number(const std::string& text, double& value) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  value = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size() && std::isfinite(value);
+}
+
+struct RunResult {
+  const RunSpec* run = nullptr;
+  int exit_code = -1;
+  std::map<std::string, std::string> metrics;
+};
+
+// The label of a run's group: every swept value except the seed.
+std::string group_label(const RunSpec& run) {
+  std::string label;
+  for (const auto& [key, value] : run.axis_values) {
+    const std::string shown = key == "scenario" ? fs::path(value).stem().string() : value;
+    label += (label.empty() ? "" : " ") + shown;
+  }
+  return label.empty() ? "all" : label;
+}
+
+void write_sweep_outputs(const SweepSpec& spec, const std::vector<RunSpec>& runs,
+                         const std::string& out_dir) {
+  std::vector<RunResult> results;
+  for (const auto& run : runs) {
+    RunResult r;
+    r.run = &run;
+    const fs::path dir(run.dir);
+    if (fs::exists(dir / "exit_code"))
+      r.exit_code = std::stoi(read_text((dir / "exit_code").string()));
+    std::string error;
+    if (fs::exists(dir / "metrics.json") &&
+        !read_flat_json_file((dir / "metrics.json").string(), r.metrics, error)) {
+      std::cerr << "cropnav sweep: warning: " << error << "\n";
+    }
+    results.push_back(r);
+  }
+
+  // summary.csv: one row per run.
+  std::ofstream summary((fs::path(out_dir) / "summary.csv").string());
+  std::vector<std::string> axis_keys;
+  for (const auto& axis : spec.axes)
+    axis_keys.insert(axis_keys.end(), axis.keys.begin(), axis.keys.end());
+  summary << "run";
+  for (const auto& key : axis_keys) summary << "," << csv_field(key);
+  summary << ",seed";
+  for (const auto& key : kMetricKeys) summary << "," << key;
+  summary << ",exit_code\n";
+  for (const auto& r : results) {
+    summary << fs::path(r.run->dir).filename().string();
+    for (const auto& [key, value] : r.run->axis_values) summary << "," << csv_field(value);
+    summary << "," << r.run->seed;
+    for (const auto& key : kMetricKeys) {
+      auto it = r.metrics.find(key);
+      summary << "," << (it == r.metrics.end() ? "" : csv_field(it->second));
+    }
+    summary << "," << r.exit_code << "\n";
+  }
+  summary.close();
+
+  // aggregate.csv: mean over seeds per group, in grid order.
+  std::vector<std::string> groups;
+  std::map<std::string, std::vector<const RunResult*>> by_group;
+  for (const auto& r : results) {
+    const std::string label = group_label(*r.run);
+    if (!by_group.count(label)) groups.push_back(label);
+    by_group[label].push_back(&r);
+  }
+  const fs::path aggregate_path = fs::path(out_dir) / "aggregate.csv";
+  std::ofstream aggregate(aggregate_path.string());
+  aggregate << "group";
+  for (const auto& key : axis_keys) aggregate << "," << csv_field(key);
+  aggregate << ",runs,failed,completed_pct";
+  for (const auto& key : kAggregated) aggregate << "," << key;
+  aggregate << "\n";
+  for (const auto& label : groups) {
+    const auto& members = by_group[label];
+    int failed = 0, completed = 0;
+    std::map<std::string, std::pair<double, int>> sums;
+    for (const RunResult* r : members) {
+      if (r->exit_code != 0) ++failed;
+      auto c = r->metrics.find("completed");
+      if (c != r->metrics.end() && c->second == "true") ++completed;
+      for (const auto& key : kAggregated) {
+        double value = 0;
+        auto it = r->metrics.find(key);
+        if (it != r->metrics.end() && is_number(it->second, value)) {
+          sums[key].first += value;
+          sums[key].second += 1;
+        } else if (key == "visited_pct") {
+          sums[key].second += 1;  // a run that produced nothing visited no rows
+        }
+      }
+    }
+    aggregate << csv_field(label);
+    for (const auto& [key, value] : members.front()->run->axis_values)
+      aggregate << "," << csv_field(value);
+    aggregate << "," << members.size() << "," << failed << ","
+              << format_number(100.0 * completed / members.size());
+    for (const auto& key : kAggregated) {
+      const auto& [sum, n] = sums[key];
+      aggregate << "," << (n ? format_number(sum / n) : "");
+    }
+    aggregate << "\n";
+  }
+  aggregate.close();
+
+  // Plots of visited rows and mean distance: against the first numeric axis when there is one
+  // (one line per combination of the other axes), else as bars per group.
+  int x_axis = -1;
+  for (size_t a = 0; a < spec.axes.size() && x_axis < 0; ++a) {
+    double v = 0;
+    const auto& values = spec.axes[a].values;
+    if (values.size() > 1 && std::all_of(values.begin(), values.end(),
+                                         [&](const std::string& t) { return is_number(t, v); })) {
+      x_axis = static_cast<int>(a);
+    }
+  }
+  // Column numbers in aggregate.csv (1-based for gnuplot).
+  std::map<std::string, int> column;
+  // group, the axis keys, runs, failed, completed_pct, then the aggregated metrics.
+  const int first_metric_column = 2 + static_cast<int>(axis_keys.size()) + 3;
+  for (size_t i = 0; i < kAggregated.size(); ++i) {
+    column[kAggregated[i]] = first_metric_column + static_cast<int>(i);
+  }
+  int axis_column = 2;
+  for (int a = 0; a < x_axis; ++a) axis_column += static_cast<int>(spec.axes[a].keys.size());
+  const std::vector<std::pair<std::string, std::string>> plots = {
+      {"visited_pct", "rows visited (%)"}, {"mean_dist_cm", "mean distance to the row (cm)"}};
+  for (const auto& [key, label] : plots) {
+    std::ostringstream gp;
+    const std::string png = (fs::path(out_dir) / (key + ".png")).string();
+    gp << "set terminal pngcairo size 900,540 font 'DejaVu Sans,11'\n"
+       << "set output " << gnuplot_quote(png) << "\n"
+       << "set datafile separator ','\nset key outside right top\nset grid\n"
+       << "set title " << gnuplot_quote(fs::path(spec.file).stem().string() + ": " + label) << "\n"
+       << "set ylabel " << gnuplot_quote(label) << "\n";
+    if (key == "visited_pct") gp << "set yrange [0:105]\n";
+    if (x_axis >= 0) {
+      const std::string x_label = spec.x_label.empty() ? spec.axes[x_axis].keys[0] : spec.x_label;
+      gp << "set xlabel " << gnuplot_quote(x_label) << "\n";
+      if (spec.paper_range.size() == 2) {
+        gp << "set object 1 rect from " << spec.paper_range[0] << ", graph 0 to "
+           << spec.paper_range[1]
+           << ", graph 1 behind fillcolor rgb '#dde8f5' fillstyle solid 1.0 noborder\n"
+           << "set label 1 'paper: 100 % rows' at " << spec.paper_range[0]
+           << ", graph 0.95 offset 0.5,0\n";
+      }
+      // One data block per series: rows of aggregate.csv whose other axes match.
+      std::map<std::string, std::vector<std::string>> series;
+      std::vector<std::string> series_order;
+      std::ifstream in(aggregate_path.string());
+      std::string line;
+      std::getline(in, line);
+      for (const auto& label_g : groups) {
+        std::getline(in, line);
+        const RunSpec& run = *by_group[label_g].front()->run;
+        std::string name;
+        size_t k = 0;
+        for (size_t a = 0; a < spec.axes.size(); ++a) {
+          for (size_t j = 0; j < spec.axes[a].keys.size(); ++j, ++k) {
+            if (static_cast<int>(a) == x_axis || j > 0) continue;
+            const auto& [kk, vv] = run.axis_values[k];
+            name += (name.empty() ? "" : " ") + (kk == "scenario"
+                                                     ? fs::path(vv).stem().string()
+                                                     : kk.substr(kk.rfind('.') + 1) + "=" + vv);
+          }
+        }
+        if (name.empty()) name = key;
+        if (!series.count(name)) series_order.push_back(name);
+        series[name].push_back(line);
+      }
+      for (size_t s = 0; s < series_order.size(); ++s) {
+        gp << "$S" << s << " << EOD\n";
+        for (const auto& row : series[series_order[s]]) gp << row << "\n";
+        gp << "EOD\n";
+      }
+      gp << "plot ";
+      for (size_t s = 0; s < series_order.size(); ++s) {
+        gp << (s ? ", " : "") << "$S" << s << " using " << axis_column << ":" << column[key]
+           << " with linespoints lw 2 pt 7 title " << gnuplot_quote(series_order[s]);
+      }
+      gp << "\n";
+    } else {
+      gp << "set style data histograms\nset style fill solid 0.8 border -1\n"
+         << "set xtics rotate by -35 left noenhanced\nset boxwidth 0.8\n"
+         << "plot " << gnuplot_quote(aggregate_path.string()) << " using " << column[key]
+         << ":xtic(1) skip 1 notitle\n";
+    }
+    std::string error;
+    if (!run_gnuplot(gp.str(), error)) std::cerr << "cropnav sweep: warning: " << error << "\n";
+  }
+}
+
+int sweep_command(const std::vector<std::string>& args) {
+  po::options_description options("options");
+  std::string sweep_file, out_dir;
+  int jobs = 1;
+  options.add_options()("sweep", po::value(&sweep_file)->required(), "sweep YAML file")(
+      "jobs,j", po::value(&jobs)->default_value(1), "runs at a time")(
+      "out", po::value(&out_dir), "output folder (default out/sweeps/<sweep name>)");
+  po::positional_options_description positional;
+  positional.add("sweep", 1);
+  po::variables_map vm;
+  int exit_code = 0;
+  if (!parse_command_line(args, options, positional,
+                          "cropnav sweep SWEEP.yaml [--jobs N] [--out DIR]", vm, exit_code)) {
+    return exit_code;
+  }
+  return run_guarded("sweep", [&]() {
+    if (jobs < 1 || jobs > 64)
+      throw ConfigError("--jobs " + std::to_string(jobs) + ": expected 1..64");
+    const SweepSpec spec = load_sweep(sweep_file);
+    if (out_dir.empty()) out_dir = "out/sweeps/" + fs::path(sweep_file).stem().string();
+    fs::create_directories(fs::path(out_dir) / "runs");
+    const std::vector<RunSpec> runs = expand(spec, out_dir);
+    const std::string exe = boost::dll::program_location().string();
+
+    // Resume: a run folder with an exit_code file and the same command is finished.
+    std::vector<RunSpec> pending;
+    int done = 0, failed = 0;
+    for (const auto& run : runs) {
+      const std::string command = describe_run(run_arguments(spec, run));
+      const fs::path dir(run.dir);
+      if (fs::exists(dir / "exit_code") && read_text((dir / "command.txt").string()) == command) {
+        ++done;
+        if (std::stoi(read_text((dir / "exit_code").string())) != 0) ++failed;
+        continue;
+      }
+      pending.push_back(run);
+    }
+    std::cerr << "sweep " << sweep_file << ": " << runs.size() << " runs (" << done
+              << " already done), " << jobs << " at a time, results in " << out_dir << "\n";
+
+    struct sigaction action {};
+    action.sa_handler = on_interrupt;
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
+    const bool tty = ::isatty(::fileno(stderr));
+    const auto t0 = std::chrono::steady_clock::now();
+    const int done_before = done;
+    std::vector<Running> running;
+    size_t next = 0;
+    while ((next < pending.size() || !running.empty()) && !g_interrupted) {
+      while (next < pending.size() && static_cast<int>(running.size()) < jobs) {
+        const RunSpec& run = pending[next++];
+        fs::remove_all(run.dir);
+        fs::create_directories(run.dir);
+        const auto run_args = run_arguments(spec, run);
+        write_text((fs::path(run.dir) / "command.txt").string(), describe_run(run_args));
+        Running r{run, launch(exe, run_args, (fs::path(run.dir) / "log.txt").string()),
+                  std::chrono::steady_clock::now()};
+        running.push_back(r);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      for (auto it = running.begin(); it != running.end();) {
+        int status = 0;
+        const pid_t result = ::waitpid(it->pid, &status, WNOHANG);
+        int code = -1;
+        if (result == it->pid) {
+          code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        } else {
+          const double age_s =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - it->started).count();
+          if (age_s > spec.run_time_limit_s) {
+            ::kill(-it->pid, SIGKILL);
+            ::waitpid(it->pid, &status, 0);
+            code = 124;  // like timeout(1)
+            std::ofstream(fs::path(it->run.dir) / "log.txt", std::ios::app)
+                << "\ncropnav sweep: killed after the run time limit of " << spec.run_time_limit_s
+                << " s\n";
+          }
+        }
+        if (code < 0) {
+          ++it;
+          continue;
+        }
+        write_text((fs::path(it->run.dir) / "exit_code").string(), std::to_string(code) + "\n");
+        ++done;
+        if (code != 0) ++failed;
+        const double elapsed_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        print_progress(done - done_before, failed, static_cast<int>(pending.size()), elapsed_s,
+                       tty);
+        it = running.erase(it);
+      }
+    }
+    if (g_interrupted) {
+      for (auto& r : running) {
+        ::kill(-r.pid, SIGKILL);
+        ::waitpid(r.pid, nullptr, 0);
+        fs::remove_all(r.run.dir);  // unfinished: run again on resume
+      }
+      std::cerr << "\ncropnav sweep: interrupted; finished runs are kept, run the same command "
+                   "to resume\n";
+      return 130;
+    }
+    if (tty) std::cerr << "\n";
+
+    write_sweep_outputs(spec, runs, out_dir);
+    std::cerr << "sweep done: " << runs.size() << " runs, " << failed << " failed; "
+              << (fs::path(out_dir) / "summary.csv").string() << "\n";
+    return kExitOk;
+  });
+}
+
+}  // namespace
+
+CROPNAV_COMMAND("sweep", "run a grid of scenario variations x seeds, resumable, with plots",
+                sweep_command);
+
+}  // namespace cropnav::cli
