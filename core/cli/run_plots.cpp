@@ -1,0 +1,237 @@
+#include "run_plots.hpp"
+
+#include <algorithm>
+#include <boost/filesystem.hpp>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "gnuplot.hpp"
+
+namespace fs = boost::filesystem;
+
+namespace cropnav::cli {
+namespace {
+
+// One colour per navigation state, in NavState order: enter, follow, exit, done.
+const char* kStateColour[] = {"#e69f00", "#0072b2", "#d55e00", "#666666"};
+const char* kStateShade[] = {"#fbe9c4", "#d6e6f2", "#f6d8c6", "#e6e6e6"};
+const char* kStateName[] = {"enter row", "follow row", "exit row", "done"};
+
+bool has_pose(const TrajectorySample& s) { return std::isfinite(s.x_m) && std::isfinite(s.y_m); }
+
+struct Segment {
+  double t0_s, t1_s;
+  int state;
+};
+
+std::vector<Segment> state_segments(const RunRecord& record) {
+  std::vector<Segment> segments;
+  for (const auto& s : record.samples) {
+    const int state = static_cast<int>(s.state);
+    if (segments.empty() || segments.back().state != state) {
+      if (!segments.empty()) segments.back().t1_s = s.t_s;
+      segments.push_back({s.t_s, s.t_s, state});
+    }
+    segments.back().t1_s = s.t_s;
+  }
+  return segments;
+}
+
+std::string trajectory_script(const std::string& png, const RunRecord& record,
+                              const GroundTruth& truth, const std::vector<bool>& covered) {
+  double min_x = std::numeric_limits<double>::max(), max_x = -min_x;
+  double min_y = min_x, max_y = -min_x;
+  auto extend = [&](double x, double y) {
+    min_x = std::min(min_x, x), max_x = std::max(max_x, x);
+    min_y = std::min(min_y, y), max_y = std::max(max_y, y);
+  };
+  for (const auto& row : truth.rows) {
+    for (size_t i = 0; i < row.x_m.size(); ++i) extend(row.x_m[i], row.y_m[i]);
+  }
+  for (const auto& s : record.samples) {
+    if (has_pose(s)) extend(s.x_m, s.y_m);
+  }
+  const double span_x = std::max(1.0, max_x - min_x + 2.0);
+  const double span_y = std::max(1.0, max_y - min_y + 2.0);
+  // Keep metres square; bound the picture to a sensible size.
+  const int width_px = 1600;
+  const int height_px = std::clamp(static_cast<int>(width_px * span_y / span_x) + 120, 420, 1600);
+
+  std::ostringstream gp;
+  gp << std::setprecision(7);
+  gp << "set terminal pngcairo size " << width_px << "," << height_px
+     << " font 'DejaVu Sans,11'\nset output " << gnuplot_quote(png) << "\n"
+     << "set size ratio -1\nset xlabel 'x (m, east)'\nset ylabel 'y (m, north)'\n"
+     << "set key outside right top\nset grid\n"
+     << "set title 'trajectory, coloured by navigation state (numbers: row changes)'\n"
+     << "set xrange [" << min_x - 1.0 << ":" << max_x + 1.0 << "]\n"
+     << "set yrange [" << min_y - 1.0 << ":" << max_y + 1.0 << "]\n";
+  for (int s = 0; s < 4; ++s) {
+    gp << "set linetype " << 11 + s << " lc rgb '" << kStateColour[s] << "' lw 2\n";
+  }
+  gp << "$ROWS << EOD\n";
+  for (const auto& row : truth.rows) {
+    for (size_t i = 0; i < row.x_m.size(); ++i) gp << row.x_m[i] << " " << row.y_m[i] << "\n";
+    gp << "\n";
+  }
+  gp << "EOD\n$COVERED << EOD\n";
+  for (size_t i = 0; i < truth.plants.size(); ++i) {
+    if (truth.plants[i].row >= 0 && covered[i])
+      gp << truth.plants[i].x_m << " " << truth.plants[i].y_m << "\n";
+  }
+  gp << "EOD\n$MISSED << EOD\n";
+  int missed = 0;
+  for (size_t i = 0; i < truth.plants.size(); ++i) {
+    if (truth.plants[i].row >= 0 && !covered[i]) {
+      gp << truth.plants[i].x_m << " " << truth.plants[i].y_m << "\n";
+      ++missed;
+    }
+  }
+  gp << "0 0\nEOD\n$WEEDS << EOD\n";
+  int weeds = 0;
+  for (const auto& p : truth.plants) {
+    if (p.row < 0) gp << p.x_m << " " << p.y_m << "\n", ++weeds;
+  }
+  gp << "0 0\nEOD\n$PATH << EOD\n";
+  // Thin the path to at most ~20000 points: the picture can not show more.
+  const size_t stride = std::max<size_t>(1, record.samples.size() / 20000);
+  for (size_t i = 0; i < record.samples.size(); i += stride) {
+    const auto& s = record.samples[i];
+    if (has_pose(s)) gp << s.x_m << " " << s.y_m << " " << 11 + static_cast<int>(s.state) << "\n";
+  }
+  gp << "EOD\n";
+  // Row changes: every entry into enter_row after the first is a shift to the next row.
+  int change = 0;
+  for (const auto& e : record.events) {
+    if (e.to != NavState::kEnterRow || e.from == NavState::kEnterRow) continue;
+    // The pose at the time of the event.
+    auto it = std::lower_bound(record.samples.begin(), record.samples.end(), e.stamp_s,
+                               [](const TrajectorySample& s, double t) { return s.t_s < t; });
+    if (it == record.samples.end() || !has_pose(*it)) continue;
+    ++change;
+    gp << "set label " << 100 + change << " '" << change << "' at " << it->x_m << "," << it->y_m
+       << " offset 0.6,0.6 font ',12' textcolor rgb '#000000' front\n";
+  }
+  gp << "plot $ROWS with lines lc rgb '#bbbbbb' lw 1 title 'row centre lines', "
+     << "$COVERED with points pt 7 ps 0.35 lc rgb '#2ca02c' title 'crops (covered)', "
+     << "$MISSED every ::0::" << std::max(0, missed - 1)
+     << " with points pt 2 ps 0.8 lc rgb '#d62728' title 'crops (missed: " << missed << ")'";
+  if (weeds > 0) {
+    gp << ", $WEEDS every ::0::" << weeds - 1
+       << " with points pt 7 ps 0.25 lc rgb '#9a9a3a' title 'weeds'";
+  }
+  gp << ", $PATH using 1:2:3 with lines lc variable notitle";
+  for (int s = 0; s < 4; ++s) {
+    gp << ", NaN with lines lt " << 11 + s << " title '" << kStateName[s] << "'";
+  }
+  gp << "\n";
+  return gp.str();
+}
+
+std::string signals_script(const std::string& png, const RunRecord& record) {
+  std::ostringstream gp;
+  gp << std::setprecision(7);
+  gp << "set terminal pngcairo size 1400,900 font 'DejaVu Sans,11'\nset output "
+     << gnuplot_quote(png) << "\nset grid\nset key outside right top\n";
+  gp << "$SIG << EOD\n";
+  const size_t stride = std::max<size_t>(1, record.samples.size() / 20000);
+  for (size_t i = 0; i < record.samples.size(); i += stride) {
+    const auto& s = record.samples[i];
+    gp << s.t_s << " " << s.omega_radps << " ";
+    if (s.has_feature)
+      gp << s.e_x << " " << s.e_theta_rad * 180.0 / M_PI << "\n";
+    else
+      gp << "NaN NaN\n";
+  }
+  gp << "EOD\n";
+  const auto segments = state_segments(record);
+  int object = 1;
+  for (const auto& seg : segments) {
+    gp << "set object " << object++ << " rect from " << seg.t0_s << ", graph 0 to " << seg.t1_s
+       << ", graph 1 behind fillcolor rgb '" << kStateShade[seg.state]
+       << "' fillstyle solid 1.0 noborder\n";
+  }
+  gp << "set multiplot layout 3,1 title 'control signals; shading: navigation state'\n"
+     << "set ylabel 'omega (rad/s)'\nplot $SIG using 1:2 with lines lc rgb '#000000' title 'omega'";
+  for (int s = 0; s < 4; ++s) {
+    gp << ", NaN with boxes fs solid 1.0 lc rgb '" << kStateShade[s] << "' title '" << kStateName[s]
+       << "'";
+  }
+  gp << "\nset ylabel 'e_X (normalised)'\nplot $SIG using 1:3 with lines lc rgb '#0072b2' "
+        "title 'e_X'\n"
+     << "set xlabel 'time (s)'\nset ylabel 'e_{/Symbol Q} (deg)'\n"
+     << "plot $SIG using 1:4 with lines lc rgb '#d55e00' title 'e_{/Symbol Q}'\n"
+     << "unset multiplot\n";
+  return gp.str();
+}
+
+}  // namespace
+
+std::vector<bool> covered_plants(const GroundTruth& truth, const RunRecord& record,
+                                 double cover_radius_m) {
+  std::vector<bool> covered(truth.plants.size(), false);
+  // Bucket the path on a grid of cover_radius cells, so each plant checks only nearby samples.
+  const double cell = std::max(cover_radius_m, 1e-3);
+  std::vector<std::pair<long long, size_t>> keyed;
+  auto key_of = [&](double x, double y) {
+    const long long ix = static_cast<long long>(std::floor(x / cell));
+    const long long iy = static_cast<long long>(std::floor(y / cell));
+    return ix * 4000037LL + iy;
+  };
+  for (size_t i = 0; i < record.samples.size(); ++i) {
+    if (has_pose(record.samples[i]))
+      keyed.emplace_back(key_of(record.samples[i].x_m, record.samples[i].y_m), i);
+  }
+  std::sort(keyed.begin(), keyed.end());
+  const double r2 = cover_radius_m * cover_radius_m;
+  for (size_t p = 0; p < truth.plants.size(); ++p) {
+    const auto& plant = truth.plants[p];
+    for (int dx = -1; dx <= 1 && !covered[p]; ++dx) {
+      for (int dy = -1; dy <= 1 && !covered[p]; ++dy) {
+        const long long k = key_of(plant.x_m + dx * cell, plant.y_m + dy * cell);
+        auto it = std::lower_bound(keyed.begin(), keyed.end(), std::make_pair(k, size_t{0}));
+        for (; it != keyed.end() && it->first == k; ++it) {
+          const auto& s = record.samples[it->second];
+          const double ddx = s.x_m - plant.x_m, ddy = s.y_m - plant.y_m;
+          if (ddx * ddx + ddy * ddy <= r2) {
+            covered[p] = true;
+            break;
+          }
+        }
+      }
+    }
+  }
+  return covered;
+}
+
+bool write_run_plots(const std::string& dir, const RunRecord& record, const GroundTruth* truth,
+                     double cover_radius_m, std::string& warning) {
+  if (!gnuplot_available()) {
+    warning = "gnuplot not found (install gnuplot-nox): trajectory.png and signals.png skipped";
+    return false;
+  }
+  if (record.samples.empty()) {
+    warning = "no samples recorded: plots skipped";
+    return false;
+  }
+  bool ok = true;
+  std::string error;
+  if (truth != nullptr && record.has_truth) {
+    const auto covered = covered_plants(*truth, record, cover_radius_m);
+    if (!run_gnuplot(
+            trajectory_script((fs::path(dir) / "trajectory.png").string(), record, *truth, covered),
+            error)) {
+      warning += "trajectory.png: " + error + "; ";
+      ok = false;
+    }
+  }
+  if (!run_gnuplot(signals_script((fs::path(dir) / "signals.png").string(), record), error)) {
+    warning += "signals.png: " + error;
+    ok = false;
+  }
+  return ok;
+}
+
+}  // namespace cropnav::cli
