@@ -1,0 +1,16 @@
+# Robustness to a wrong row distance (paper Fig. 7 bottom): real rows 20-80 cm apart, the
+# navigation assumes 50 cm, once as the paper does (assumed) and once correcting the shift from
+# the neighbouring rows it sees (estimate). Paper: 100 % rows for 40-60 cm.
+scenario: ../paper_test_field.yaml
+seeds: [0]
+run_time_limit_s: 900
+set:
+  world.field.rows: 4
+  world.field.row_length_m: 8
+  world.field.row_spacing_std_m: 0.02
+  navigation.row_spacing_m: 0.5
+grid:
+  navigation.row_spacing: [assumed, estimate]
+  world.field.row_spacing_m: {from: 0.20, to: 0.80, step: 0.05}
+paper_range: [0.40, 0.60]
+x_label: "actual row distance (m); assumed 0.50"
