@@ -38,10 +38,10 @@ TEST_CASE("cropnav plugins prints the table and the refused libraries", "[cli]")
 TEST_CASE("cropnav plugins --params prints name, type, default, unit, range, doc", "[cli]") {
   const auto result = run_cropnav("plugins --params fixture --kind detector");
   CHECK(result.exit_code == 0);
-  CHECK_THAT(result.output, Catch::Contains("threshold") && Catch::Contains("double") &&
-                                Catch::Contains("[0.0, 255.0]") &&
-                                Catch::Contains("minimum brightness") &&
-                                Catch::Contains("morph.kernel_px") && Catch::Contains("fast|exact"));
+  CHECK_THAT(result.output,
+             Catch::Contains("threshold") && Catch::Contains("double") &&
+                 Catch::Contains("[0.0, 255.0]") && Catch::Contains("minimum brightness") &&
+                 Catch::Contains("morph.kernel_px") && Catch::Contains("fast|exact"));
   const auto ambiguous = run_cropnav("plugins --params fixture");
   CHECK(ambiguous.exit_code == 2);
   CHECK_THAT(ambiguous.output, Catch::Contains("--kind"));

@@ -39,8 +39,9 @@ TEST_CASE("a valid scenario is loaded, validated, defaulted and its plugins conf
 TEST_CASE("overrides replace and add keys at any depth", "[config]") {
   const Scenario s = load_scenario(
       kDir + "/good.yaml",
-      {parse_override("detector.params.threshold=7"), parse_override("world.terrain.amplitude_m=0.1"),
-       parse_override("run.max_sim_time_s=12"), parse_override("controller.params={gain: 4}")},
+      {parse_override("detector.params.threshold=7"),
+       parse_override("world.terrain.amplitude_m=0.1"), parse_override("run.max_sim_time_s=12"),
+       parse_override("controller.params={gain: 4}")},
       test_host());
   CHECK(s.detector.params.get_double("threshold") == 7.0);
   CHECK(s.world.get_double("terrain.amplitude_m") == 0.1);

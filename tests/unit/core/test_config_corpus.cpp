@@ -48,7 +48,8 @@ TEST_CASE("every malformed scenario is refused with exit 2, file:line and key", 
     INFO("output: " << result.output);
     CHECK(result.exit_code == 2);
     if (e.line > 0) {
-      CHECK_THAT(result.output, Catch::Contains(file.string() + ":" + std::to_string(e.line) + ":"));
+      CHECK_THAT(result.output,
+                 Catch::Contains(file.string() + ":" + std::to_string(e.line) + ":"));
     } else {
       CHECK_THAT(result.output, Catch::Contains("--set"));
     }

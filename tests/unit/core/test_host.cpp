@@ -73,8 +73,7 @@ TEST_CASE("plugin objects keep their library loaded after the host is gone", "[h
   CHECK(controller->compute(input).omega_radps == Approx(0.5));
 }
 
-TEST_CASE("broken plugins are refused with the path, the expected and the found value",
-          "[host]") {
+TEST_CASE("broken plugins are refused with the path, the expected and the found value", "[host]") {
   const PluginHost host = test_host();
   SECTION("wrong ABI version") {
     CHECK_THROWS_WITH(host.create_detector("wrong_abi"),
@@ -99,9 +98,9 @@ TEST_CASE("broken plugins are refused with the path, the expected and the found 
                           Catch::Contains("expected detector, found controller"));
   }
   SECTION("not a plugin at all") {
-    CHECK_THROWS_WITH(host.create_detector("not_a_plugin"),
-                      Catch::Contains(lib("detector", "not_a_plugin")) &&
-                          Catch::Contains("cropnav_plugin_info"));
+    CHECK_THROWS_WITH(
+        host.create_detector("not_a_plugin"),
+        Catch::Contains(lib("detector", "not_a_plugin")) && Catch::Contains("cropnav_plugin_info"));
   }
   SECTION("unknown name lists what exists") {
     CHECK_THROWS_WITH(host.create_detector("nope"),

@@ -31,8 +31,9 @@ TEST_CASE("params_from_overrides validates names, types and ranges", "[params]")
   CHECK(ok.get_double("threshold") == 12.5);
   CHECK(ok.get_double("group.x_m") == -3.0);
   CHECK(ok.get_int("k") == 1);
-  CHECK_THROWS_WITH(params_from_overrides(specs, {parse_override("thresh=1")}, "test"),
-                    Catch::Contains("thresh") && Catch::Contains("allowed keys: threshold, k, group"));
+  CHECK_THROWS_WITH(
+      params_from_overrides(specs, {parse_override("thresh=1")}, "test"),
+      Catch::Contains("thresh") && Catch::Contains("allowed keys: threshold, k, group"));
   CHECK_THROWS_WITH(params_from_overrides(specs, {parse_override("k=2.5")}, "test"),
                     Catch::Contains("expected an int"));
   CHECK_THROWS_WITH(params_from_overrides(specs, {parse_override("k=10")}, "test"),

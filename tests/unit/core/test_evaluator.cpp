@@ -1,0 +1,135 @@
+// The ground-truth metrics of DESIGN.md section 7 on hand-made trajectories with known answers.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "cropnav/core/evaluator.hpp"
+
+using namespace cropnav;
+
+namespace {
+
+/// Two straight 10 m rows along +x at y = 0 and y = 0.5, a crop every 0.2 m.
+GroundTruth two_rows() {
+  GroundTruth t;
+  for (int r = 0; r < 2; ++r) {
+    GroundTruthRow row;
+    row.x_m = {0.0, 5.0, 10.0};
+    row.y_m = {0.5 * r, 0.5 * r, 0.5 * r};
+    t.rows.push_back(row);
+    for (int k = 0; k <= 50; ++k) t.plants.push_back({0.2 * k, 0.5 * r, 0.03, r});
+  }
+  t.plants.push_back({3.0, 0.25, 0.02, -1});  // a weed: never counts
+  return t;
+}
+
+/// Appends samples every 1 cm along the straight leg from the last sample to (x, y).
+void leg(RunRecord& rec, double x, double y, NavState state) {
+  const TrajectorySample from = rec.samples.back();
+  const double len = std::hypot(x - from.x_m, y - from.y_m);
+  const int n = std::max(1, static_cast<int>(std::round(len / 0.01)));
+  for (int i = 1; i <= n; ++i) {
+    TrajectorySample s = from;
+    s.t_s = from.t_s + 0.02 * i;
+    s.x_m = from.x_m + (x - from.x_m) * i / n;
+    s.y_m = from.y_m + (y - from.y_m) * i / n;
+    s.state = state;
+    rec.samples.push_back(s);
+  }
+}
+
+RunRecord start_at(double x, double y) {
+  RunRecord rec;
+  rec.has_truth = true;
+  TrajectorySample s;
+  s.x_m = x;
+  s.y_m = y;
+  s.state = NavState::kFollowRow;
+  rec.samples.push_back(s);
+  return rec;
+}
+
+}  // namespace
+
+TEST_CASE("evaluator: a clean two-row run", "[evaluator]") {
+  RunRecord rec = start_at(0.0, 0.01);
+  leg(rec, 10.0, 0.01, NavState::kFollowRow);  // row 0, 1 cm to its left
+  leg(rec, 11.2, 0.01, NavState::kExitRow);    // 1.2 m past the row end
+  leg(rec, 11.2, 0.49, NavState::kEnterRow);
+  leg(rec, 10.0, 0.49, NavState::kEnterRow);
+  leg(rec, 0.0, 0.49, NavState::kFollowRow);  // row 1, 1 cm to its right
+  const RunMetrics m = evaluate_run(two_rows(), rec);
+  CHECK(m.rows_total == 2);
+  CHECK(m.rows_visited == 2);
+  CHECK(m.visited_pct == Approx(100.0));
+  CHECK(m.missed_crops_per_row == Approx(0.0));
+  CHECK(m.mean_dist_cm == Approx(1.0).epsilon(1e-6));
+  CHECK(m.std_dist_cm == Approx(0.0).margin(1e-4));
+  REQUIRE(m.maneuvers_m.size() == 1);
+  CHECK(m.maneuver_space_m == Approx(1.2).epsilon(1e-6));
+  CHECK(m.path_length_m == Approx(10.0 + 1.2 + 0.48 + 1.2 + 10.0).epsilon(1e-6));
+  CHECK(m.sim_time_s == Approx(0.02 * (rec.samples.size() - 1)).epsilon(1e-9));
+}
+
+TEST_CASE("evaluator: half a row missed, and distances of a weaving path", "[evaluator]") {
+  RunRecord rec = start_at(0.0, 0.02);
+  leg(rec, 10.0, -0.02, NavState::kFollowRow);  // crosses the row: |d| from 2 cm to 0 to 2 cm
+  leg(rec, 11.0, 0.0, NavState::kExitRow);
+  leg(rec, 11.0, 0.5, NavState::kEnterRow);
+  leg(rec, 10.0, 0.5, NavState::kEnterRow);
+  leg(rec, 5.0, 0.5, NavState::kFollowRow);  // stops half way: crops at x < 4.9 missed
+  const RunMetrics m = evaluate_run(two_rows(), rec);
+  CHECK(m.rows[0].missed == 0);
+  CHECK(m.rows[1].missed == 25);  // x = 0, 0.2, ..., 4.8
+  CHECK(m.rows_visited == 1);
+  CHECK(m.visited_pct == Approx(50.0));
+  CHECK(m.missed_crops_per_row == Approx(12.5));
+  // Row 0: |d| uniform on [0, 2] cm (mean 1, std 2/sqrt(12)); row 1: 0 cm, half as many samples.
+  const double n0 = 1000, n1 = 500;
+  const double mean = (n0 * 1.0) / (n0 + n1);
+  CHECK(m.mean_dist_cm == Approx(mean).epsilon(0.01));
+  CHECK(m.maneuver_space_m == Approx(1.0).epsilon(1e-6));
+}
+
+TEST_CASE("evaluator: no ground-truth poses gives zeros, never NaN", "[evaluator]") {
+  RunRecord rec = start_at(NAN, NAN);
+  leg(rec, NAN, NAN, NavState::kFollowRow);
+  const RunMetrics m = evaluate_run(two_rows(), rec);
+  CHECK(m.path_length_m == 0.0);
+  CHECK(m.mean_dist_cm == 0.0);
+  CHECK(m.rows_visited == 0);
+  CHECK(m.missed_crops_per_row == Approx(51.0));
+}
+
+TEST_CASE("evaluator: metrics.json has exactly the issue's keys", "[evaluator]") {
+  RunMetrics m;
+  m.completed = true;
+  m.stop_reason = "field \"done\"";
+  const std::string json = metrics_to_json(m);
+  std::set<std::string> keys;
+  const std::regex key_re("\"([a-z_]+)\": ");
+  for (auto it = std::sregex_iterator(json.begin(), json.end(), key_re);
+       it != std::sregex_iterator(); ++it)
+    keys.insert((*it)[1]);
+  const std::set<std::string> expected = {
+      "completed",    "stop_reason", "rows_total",           "rows_visited",     "visited_pct",
+      "mean_dist_cm", "std_dist_cm", "missed_crops_per_row", "maneuver_space_m", "path_length_m",
+      "sim_time_s",   "wall_time_s", "real_time_factor"};
+  CHECK(keys == expected);
+  CHECK(json.find("\"completed\": true") != std::string::npos);
+  CHECK(json.find("field \\\"done\\\"") != std::string::npos);
+}
+
+TEST_CASE("evaluator: trajectory.csv has one line per sample and the issue's columns",
+          "[evaluator]") {
+  RunRecord rec = start_at(0.0, 0.0);
+  leg(rec, 0.05, 0.0, NavState::kFollowRow);
+  std::ostringstream csv;
+  write_trajectory_csv(rec, csv);
+  const std::string text = csv.str();
+  CHECK(text.rfind("t_s,x_m,y_m,yaw_rad,v_mps,omega_radps,state,camera,e_x,e_theta_rad", 0) == 0);
+  CHECK(std::count(text.begin(), text.end(), '\n') == 1 + static_cast<long>(rec.samples.size()));
+}

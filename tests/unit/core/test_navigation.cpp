@@ -1,0 +1,244 @@
+// The navigation scheme driven by scripted detections, and by a kinematic robot on a small
+// synthetic field (no rendering): states, camera swaps, window shifts, hysteresis.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "cropnav/core/camera_model.hpp"
+#include "cropnav/core/config.hpp"
+#include "cropnav/core/evaluator.hpp"
+#include "cropnav/core/host.hpp"
+#include "cropnav/core/navigation.hpp"
+
+using namespace cropnav;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+CameraSetup camera(bool back) {
+  CameraSetup c;
+  c.intrinsics = CameraIntrinsics::from_hfov(640, 480, 70.0 * kDeg);
+  c.mount = CameraMount{back ? -0.4 : 0.4, 0.0, 0.7, 75.0 * kDeg, back};
+  return c;
+}
+
+NavigationConfig test_config() {
+  NavigationConfig c = NavigationConfig::from_params(defaults_of(navigation_parameters()));
+  c.enter_max_distance_m = 1.0;
+  return c;
+}
+
+/// Detections of a row of ground points y_R = lateral_m seen by camera `cam` (robot frame),
+/// plus optional neighbouring rows.
+Detections row_detections(const CameraSetup& cam, std::vector<double> laterals_m) {
+  Detections d;
+  const double sign = cam.mount.faces_backward ? -1.0 : 1.0;
+  for (double lateral : laterals_m)
+    for (double dist = 0.2; dist <= 1.2; dist += 0.1) {
+      double u, v;
+      if (!project_robot_point(cam, Vec3{sign * dist, lateral, 0.0}, u, v)) continue;
+      if (u < 0 || u > 639 || v < 0 || v > 479) continue;
+      d.plants.push_back({u, v, 50.0});
+    }
+  return d;
+}
+
+struct Script {
+  // Per tick: the laterals of the rows each camera sees (empty: nothing).
+  std::map<int, std::vector<double>> front, back;
+};
+
+}  // namespace
+
+TEST_CASE("navigation: scripted detections go follow -> exit -> enter -> follow -> done",
+          "[navigation]") {
+  const CameraSetup front = camera(false), back = camera(true);
+  Navigation nav(test_config(), front, back);
+  std::vector<NavState> states;
+  std::vector<NavigationOutput> outputs;
+  const double dt = 0.05;
+  for (int tick = 0; tick < 400 && nav.state() != NavState::kDone; ++tick) {
+    std::vector<double> f, b;
+    if (tick < 40) f = b = {0.0};              // in row 1
+    if (tick == 20) f.clear();                 // one empty frame: no switch
+    if (tick >= 40 && tick < 60) b = {0.0};    // front past the row end
+    if (tick >= 80 && tick < 140) b = {0.5};   // next row (left) behind the robot
+    if (tick >= 140 && tick < 160) f = {0.5};  // end of row 2, driving backwards
+    const DetectionSource source = [&](CameraId id, Detections& out) {
+      out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b);
+      return true;
+    };
+    const NavigationOutput o = nav.update(tick * dt, source);
+    outputs.push_back(o);
+    if (states.empty() || states.back() != o.state) states.push_back(o.state);
+  }
+  const std::vector<NavState> expected = {
+      NavState::kEnterRow,  NavState::kFollowRow, NavState::kExitRow,  NavState::kEnterRow,
+      NavState::kFollowRow, NavState::kExitRow,   NavState::kEnterRow, NavState::kDone};
+  REQUIRE(states == expected);
+  CHECK(nav.rows_followed() == 2);
+  CHECK(nav.finished_field());
+  CHECK(nav.done_reason() == "field done");
+
+  // Hysteresis: the single empty frame at tick 20 kept the front camera following.
+  CHECK(outputs[21].state == NavState::kFollowRow);
+  CHECK(outputs[21].camera == CameraId::kFront);
+  // Each phase: primary camera and direction of travel.
+  auto phase = [&](int tick) { return outputs.at(tick); };
+  CHECK(phase(30).camera == CameraId::kFront);
+  CHECK(phase(30).v_ref_mps > 0);
+  CHECK(phase(30).has_feature);
+  CHECK(std::abs(phase(30).feature.x) < 1e-3);  // the row is straight ahead
+  CHECK(phase(50).state == NavState::kExitRow);
+  CHECK(phase(50).camera == CameraId::kBack);
+  CHECK(phase(50).v_ref_mps > 0);  // exiting keeps the direction
+  CHECK(phase(70).state == NavState::kEnterRow);
+  CHECK(phase(70).v_ref_mps < 0);  // entering the next row reverses
+  CHECK_FALSE(phase(70).has_feature);
+  CHECK(phase(100).state == NavState::kFollowRow);
+  CHECK(phase(100).camera == CameraId::kBack);
+  CHECK(phase(100).v_ref_mps < 0);
+  CHECK(phase(150).state == NavState::kExitRow);
+  CHECK(phase(150).camera == CameraId::kFront);
+  CHECK(phase(150).v_ref_mps < 0);
+  CHECK(nav.events().size() == expected.size() - 1);
+}
+
+TEST_CASE("navigation: the window shift is metric and follows row_spacing", "[navigation]") {
+  for (const bool estimate : {false, true}) {
+    NavigationConfig config = test_config();
+    config.estimate_row_spacing = estimate;
+    config.row_spacing_m = 0.5;
+    config.next_row_side = -1.0;  // next row on the right
+    const CameraSetup front = camera(false), back = camera(true);
+    Navigation nav(config, front, back);
+    // Follow a row whose right neighbour is really 0.45 m away, then exit and shift.
+    for (int tick = 0; tick < 80; ++tick) {
+      std::vector<double> f = tick < 40 ? std::vector<double>{0.0, -0.45} : std::vector<double>{};
+      std::vector<double> b = tick < 60 ? std::vector<double>{0.0} : std::vector<double>{};
+      nav.update(tick * 0.05, [&](CameraId id, Detections& out) {
+        out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b);
+        return true;
+      });
+    }
+    INFO("estimate " << estimate);
+    REQUIRE(nav.state() == NavState::kEnterRow);
+    CHECK(nav.window().offset_m == Approx(estimate ? -0.45 : -0.5).margin(0.01));
+  }
+}
+
+TEST_CASE("navigation: neither camera sees the row while following -> lost the row",
+          "[navigation]") {
+  const CameraSetup front = camera(false), back = camera(true);
+  Navigation nav(test_config(), front, back);
+  for (int tick = 0; tick < 40; ++tick) {
+    std::vector<double> f = tick < 20 ? std::vector<double>{0.1} : std::vector<double>{};
+    nav.update(tick * 0.05, [&](CameraId id, Detections& out) {
+      out = id == CameraId::kFront ? row_detections(front, f) : Detections{};
+      return true;
+    });
+  }
+  CHECK(nav.state() == NavState::kDone);
+  CHECK(nav.done_reason() == "lost the row");
+  CHECK_FALSE(nav.finished_field());
+}
+
+TEST_CASE("navigation: feature of an image line", "[navigation]") {
+  const CameraIntrinsics K = CameraIntrinsics::from_hfov(640, 480, 70.0 * kDeg);
+  // Vertical line through the centre: P at the bottom centre, Θ = 0.
+  RowFeature s = row_feature_from_line(K.cx_px, 0.0, K);
+  CHECK(s.border == RowFeature::Border::kBottom);
+  CHECK(s.x == Approx(0.0).margin(1e-12));
+  CHECK(s.theta_rad == Approx(0.0).margin(1e-12));
+  // Leaning right going up (u grows as v shrinks): Θ > 0.
+  s = row_feature_from_line(400.0, -0.2, K);
+  CHECK(s.theta_rad > 0.0);
+  // Leaves the image to the right before reaching the bottom: right border.
+  s = row_feature_from_line(500.0, 1.0, K);
+  CHECK(s.border == RowFeature::Border::kRight);
+  CHECK(s.x == Approx((639.0 - K.cx_px) / K.fx_px));
+}
+
+TEST_CASE("navigation: kinematic robot covers a small field row by row", "[navigation]") {
+  // Three straight 5 m rows 0.5 m apart at y = 0, 0.5, 1.0; the robot starts before row 0.
+  GroundTruth truth;
+  for (int r = 0; r < 3; ++r) {
+    GroundTruthRow row;
+    row.x_m = {0.0, 5.0};
+    row.y_m = {0.5 * r, 0.5 * r};
+    truth.rows.push_back(row);
+    for (double x = 0.0; x <= 5.0 + 1e-9; x += 0.15) truth.plants.push_back({x, 0.5 * r, 0.03, r});
+  }
+  const CameraSetup front = camera(false), back = camera(true);
+  NavigationConfig config = test_config();
+  config.enter_max_distance_m = 2.0;
+  Navigation nav(config, front, back);
+  PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
+  auto controller = host.create_controller("ibvs");
+  ParamSet controller_params = defaults_of(controller->parameters());
+  if (const char* g = std::getenv("CROPNAV_TEST_ANGLE_GAIN"))
+    controller_params.set("angle_gain", std::atof(g));
+  controller->configure(controller_params);
+
+  double x = -0.6, y = 0.03, yaw = 3.0 * kDeg;
+  const double dt = 0.05;
+  RunRecord record;
+  record.has_truth = true;
+  for (int tick = 0; tick < 4000 && nav.state() != NavState::kDone; ++tick) {
+    const DetectionSource source = [&](CameraId id, Detections& out) {
+      out.clear();
+      const CameraSetup& cam = id == CameraId::kFront ? front : back;
+      for (const GroundTruthPlant& p : truth.plants) {
+        const double px = p.x_m - x, py = p.y_m - y;
+        const Vec3 q{std::cos(yaw) * px + std::sin(yaw) * py,
+                     -std::sin(yaw) * px + std::cos(yaw) * py, 0.0};
+        double u, v;
+        if (project_robot_point(cam, q, u, v) && u >= 0 && u <= 639 && v >= 0 && v <= 479)
+          out.plants.push_back({u, v, 40.0});
+      }
+      return true;
+    };
+    const NavigationOutput o = nav.update(tick * dt, source);
+    if (o.reset_controller) controller->reset();
+    VelocityCommand cmd{o.v_ref_mps, 0.0};
+    if (o.servo) {
+      ControlInput in;
+      in.feature = o.feature;
+      in.camera = o.camera;
+      in.camera_setup = nav.assumed_camera(o.camera);
+      in.v_ref_mps = o.v_ref_mps;
+      in.max_yaw_rate_radps = 2.0;
+      in.stamp_s = tick * dt;
+      cmd = controller->compute(in);
+    }
+    record.samples.push_back({tick * dt, x, y, yaw, cmd.v_mps, cmd.omega_radps, o.state, o.camera,
+                              o.has_feature, o.lateral_error, o.feature.theta_rad,
+                              o.crops_in_window});
+    x += cmd.v_mps * std::cos(yaw) * dt;
+    y += cmd.v_mps * std::sin(yaw) * dt;
+    yaw += cmd.omega_radps * dt;
+  }
+  record.events = nav.events();
+  if (std::getenv("CROPNAV_TEST_DUMP")) {
+    std::ofstream dump(std::getenv("CROPNAV_TEST_DUMP"));
+    write_trajectory_csv(record, dump);
+  }
+  std::string log;
+  for (const auto& e : nav.events()) log += format_event(e) + "\n";
+  INFO(log);
+  REQUIRE(nav.state() == NavState::kDone);
+  CHECK(nav.finished_field());
+  CHECK(nav.rows_followed() == 3);
+  const RunMetrics m = evaluate_run(truth, record);
+  CHECK(m.rows_visited == 3);
+  CHECK(m.visited_pct == Approx(100.0));
+  CHECK(m.mean_dist_cm < 5.0);
+  CHECK(m.maneuvers_m.size() == 2);
+  CHECK(m.maneuver_space_m > 0.3);
+  CHECK(m.maneuver_space_m < 2.5);
+}
