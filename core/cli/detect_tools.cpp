@@ -1,0 +1,213 @@
+// Helpers shared by `cropnav detect` and `cropnav eval-rows`. See detect_tools.hpp.
+#include "detect_tools.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "command.hpp"
+#include "cropnav/core/config.hpp"
+#include "cropnav/core/row_fit.hpp"
+
+namespace cropnav::cli {
+
+std::shared_ptr<Detector> make_detector(const PluginHost& host, const std::string& name,
+                                        const std::string& library,
+                                        const std::vector<std::string>& sets) {
+  std::shared_ptr<Detector> detector = host.create_detector(name, library);
+  const std::string context = "detector '" + name + "' (--set)";
+  const ParamSet params =
+      params_from_overrides(detector->parameters(), parse_overrides(sets), context);
+  try {
+    detector->configure(params);
+  } catch (const std::exception& e) {
+    throw ConfigError(context + ": configure refused the parameters: " + e.what());
+  }
+  return detector;
+}
+
+bool load_frame(const std::string& path, cv::Mat& image, std::string& error) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    error = "no such file";
+    return false;
+  }
+  if (std::filesystem::file_size(path, ec) == 0) {
+    error = "empty file";
+    return false;
+  }
+  cv::Mat raw;
+  try {
+    // IMREAD_UNCHANGED keeps the stored pixel layout (no EXIF rotation): ground truth and
+    // overlays refer to the pixels as stored.
+    raw = cv::imread(path, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    error = std::string("cannot decode: ") + e.what();
+    return false;
+  }
+  if (raw.empty()) {
+    error = "cannot decode (not an image OpenCV reads, or too large)";
+    return false;
+  }
+  if (raw.depth() != CV_8U) {
+    const double scale = raw.depth() == CV_16U ? 1.0 / 257.0 : 1.0;
+    raw.convertTo(raw, CV_8U, scale);
+  }
+  switch (raw.channels()) {
+    case 1:
+      image = raw;
+      break;
+    case 3:
+      image = raw;
+      break;
+    case 4:
+      cv::cvtColor(raw, image, cv::COLOR_BGRA2BGR);
+      break;
+    default:
+      error = "unsupported channel count " + std::to_string(raw.channels());
+      return false;
+  }
+  return true;
+}
+
+ImageView view_of(const cv::Mat& image) {
+  ImageView view;
+  view.data = image.data;
+  view.width = image.cols;
+  view.height = image.rows;
+  view.stride_bytes = static_cast<int>(image.step[0]);
+  view.format = image.channels() == 1 ? PixelFormat::kGray8 : PixelFormat::kBgr8;
+  return view;
+}
+
+double row_u_at(const RowLine& row, double v_px) {
+  const double dv = row.v1_px - row.v0_px;
+  if (std::abs(dv) < 1e-9) return row.u0_px;
+  return row.u0_px + (row.u1_px - row.u0_px) * (v_px - row.v0_px) / dv;
+}
+
+RowsResult rows_for(const Detections& det, int width, int height, double window_half_frac) {
+  RowsResult result;
+  if (!det.rows.empty()) {
+    result.rows = det.rows;
+    result.tracked = det.tracked_row >= 0 && det.tracked_row < static_cast<int>(det.rows.size())
+                         ? det.tracked_row
+                         : -1;
+    return result;
+  }
+  std::vector<RowPoint> points;
+  points.reserve(det.plants.size());
+  // sqrt(area): a large plant counts more than a speck without dominating the fit.
+  for (const PlantDetection& p : det.plants)
+    points.push_back({p.u_px, p.v_px, std::sqrt(std::max(p.area_px, 1.0))});
+  RowWindow window;
+  window.center_u_px = 0.5 * (width - 1);
+  window.half_width_px = window_half_frac * width;
+  // The lower part of the frame only: rows there are well apart and nearly straight, while
+  // near the horizon they merge and a curved row would bend the line.
+  window.v_min_px = 0.45 * height;
+  RowFitOptions options;
+  options.inlier_threshold_px = std::max(2.0, width / 40.0);
+  const RowFit fit = fit_row_in_window(points, window, options);
+  if (!fit.ok) return result;
+  // Segment from the bottom edge (or the side it leaves by) up to the top-most inlier.
+  const double u_max = width - 1.0, v_max = height - 1.0;
+  double v_lo = std::clamp(fit.v_min_px, 0.0, v_max), v_hi = v_max;
+  if (std::abs(fit.b) > 1e-12) {
+    double va = -fit.a_px / fit.b, vb = (u_max - fit.a_px) / fit.b;
+    if (va > vb) std::swap(va, vb);
+    v_lo = std::max(v_lo, va);
+    v_hi = std::min(v_hi, vb);
+  }
+  if (v_hi - v_lo < 1.0) return result;
+  RowLine row;
+  row.v0_px = v_hi;
+  row.u0_px = std::clamp(fit.u_at(v_hi), 0.0, u_max);
+  row.v1_px = v_lo;
+  row.u1_px = std::clamp(fit.u_at(v_lo), 0.0, u_max);
+  row.support = fit.inlier_count;
+  result.rows.push_back(row);
+  result.tracked = 0;
+  return result;
+}
+
+namespace {
+std::string json_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", x);
+  return buf;
+}
+}  // namespace
+
+std::string detection_json(const std::string& image_name, int width, int height,
+                           const Detections& det, const RowsResult& rows) {
+  std::ostringstream out;
+  out << "{\"image\": \"" << json_escape(image_name) << "\", \"width\": " << width
+      << ", \"height\": " << height << ", \"plants\": [";
+  for (std::size_t i = 0; i < det.plants.size(); ++i)
+    out << (i ? ", " : "") << "[" << num(det.plants[i].u_px) << ", " << num(det.plants[i].v_px)
+        << "]";
+  out << "], \"rows\": [";
+  for (std::size_t i = 0; i < rows.rows.size(); ++i) {
+    const RowLine& r = rows.rows[i];
+    out << (i ? ", " : "") << "[" << num(r.u0_px) << ", " << num(r.v0_px) << ", " << num(r.u1_px)
+        << ", " << num(r.v1_px) << "]";
+  }
+  out << "], \"tracked\": " << rows.tracked << "}";
+  return out.str();
+}
+
+cv::Mat draw_detection(const cv::Mat& image, const Detections& det, const RowsResult& rows) {
+  cv::Mat canvas;
+  if (image.channels() == 1)
+    cv::cvtColor(image, canvas, cv::COLOR_GRAY2BGR);
+  else
+    canvas = image.clone();
+  const int thick = std::max(1, canvas.cols / 320);
+  if (det.mask_width == canvas.cols && det.mask_height == canvas.rows && !det.mask.empty()) {
+    const cv::Mat mask(det.mask_height, det.mask_width, CV_8UC1,
+                       const_cast<std::uint8_t*>(det.mask.data()));
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    cv::drawContours(canvas, contours, -1, cv::Scalar(255, 255, 0), 1);  // cyan outline
+  }
+  for (const PlantDetection& p : det.plants)
+    cv::circle(canvas, cv::Point(cvRound(p.u_px), cvRound(p.v_px)), 2 * thick,
+               cv::Scalar(0, 0, 255), cv::FILLED);  // red centres
+  for (std::size_t i = 0; i < rows.rows.size(); ++i) {
+    const RowLine& r = rows.rows[i];
+    const bool tracked = static_cast<int>(i) == rows.tracked;
+    cv::line(canvas, cv::Point(cvRound(r.u0_px), cvRound(r.v0_px)),
+             cv::Point(cvRound(r.u1_px), cvRound(r.v1_px)),
+             tracked ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 255, 255),  // magenta / yellow
+             tracked ? 3 * thick : thick, cv::LINE_AA);
+  }
+  return canvas;
+}
+
+std::string file_name_of(const std::string& path) {
+  return std::filesystem::path(path).filename().string();
+}
+std::string stem_of(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+}  // namespace cropnav::cli

@@ -1,0 +1,54 @@
+// Shared by `cropnav detect` and `cropnav eval-rows`: image loading with clear errors, the
+// detector set-up from --set overrides, rows for plant-only detectors (the core's robust row
+// fit in a window centred in the image), JSON lines and overlays.
+#pragma once
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "cropnav/core/host.hpp"
+#include "cropnav/core/plugin.hpp"
+
+namespace cropnav::cli {
+
+/// Creates detector `name` (from `library` when given) and configures it with the validated
+/// overrides. Throws ConfigError (bad --set, configure() refused) or PluginError.
+std::shared_ptr<Detector> make_detector(const PluginHost& host, const std::string& name,
+                                        const std::string& library,
+                                        const std::vector<std::string>& sets);
+
+/// Loads an image for a detector: 8-bit BGR (3 channels, also from 4-channel or 16-bit files)
+/// or 8-bit gray. Returns false with `error` set (naming nothing: the caller adds the path)
+/// for unreadable or empty files.
+bool load_frame(const std::string& path, cv::Mat& image, std::string& error);
+
+/// An ImageView onto `image` (BGR or gray), no copy.
+ImageView view_of(const cv::Mat& image);
+
+/// u of a row line at image row v (the line through both ends, extended).
+double row_u_at(const RowLine& row, double v_px);
+
+/// The rows to report and the tracked one. Detectors that output rows are taken as they are;
+/// for plant-only detectors the tracked row is the robust row fit in a window centred in the
+/// image (half-width window_half_frac of the width), and it is the only row.
+struct RowsResult {
+  std::vector<RowLine> rows;
+  int tracked = -1;
+};
+RowsResult rows_for(const Detections& det, int width, int height, double window_half_frac = 0.125);
+
+/// One JSON object (no trailing newline) in the `cropnav detect --json` format.
+std::string detection_json(const std::string& image_name, int width, int height,
+                           const Detections& det, const RowsResult& rows);
+
+/// Draws mask outline, plants, rows and the tracked row onto a BGR copy of `image`.
+cv::Mat draw_detection(const cv::Mat& image, const Detections& det, const RowsResult& rows);
+
+/// The file name of a path (no directory).
+std::string file_name_of(const std::string& path);
+/// The file name without its last extension.
+std::string stem_of(const std::string& path);
+
+}  // namespace cropnav::cli

@@ -1,0 +1,84 @@
+// Vegetation segmentation shared by the `exg` and `hough` detector plugins: Excess Green
+// index, Otsu (or fixed) threshold, morphological clean-up, connected components, plant
+// centres. Internal to the detector plugins (links OpenCV); not part of the core SDK.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+#include "cropnav/core/params.hpp"
+#include "cropnav/core/types.hpp"
+
+namespace cropnav::exg {
+
+enum class ExgForm : int {
+  kExcessGreen = 0,  // 2G - R - B on 8-bit levels
+  kNormalized = 1,   // 255 * (2g - r - b) with chromatic coordinates r = R/(R+G+B), ...
+};
+
+struct VegetationParams {
+  ExgForm form = ExgForm::kExcessGreen;
+  // Threshold on the ExG value (both forms are on the scale -510..510). nullopt: Otsu.
+  std::optional<double> fixed_threshold;
+  // Otsu's threshold is raised to at least this, so a frame of bare soil is not split in two.
+  double min_threshold = 12.0;
+  int open_px = 3;            // opening kernel (removes specks); 0 or 1 = off
+  int close_px = 5;           // closing kernel (joins leaves of one plant); 0 or 1 = off
+  double min_area_px = 12.0;  // blobs (and band pieces) smaller than this are dropped
+  // Blobs taller than 2 * band_height_px that are elongated (height > 1.5 width: continuous
+  // row strips in real photographs) or too wide for one plant (merged rows near the horizon)
+  // give one centre per horizontal band of this height instead of one for the whole blob.
+  // 0 = off.
+  int band_height_px = 16;
+  double max_blob_width_frac = 0.3;  // pieces wider than this fraction of the frame are dropped
+  int max_process_width_px = 1280;   // wider frames are downscaled first (results scaled back)
+};
+
+/// Declarations of the parameters above, shared by both plugins (same names); `defaults`
+/// gives each plugin's defaults.
+ParamSpecs vegetation_param_specs(const VegetationParams& defaults = {});
+/// Reads the parameters declared by vegetation_param_specs().
+VegetationParams vegetation_params_from(const ParamSet& params);
+
+/// One horizontal run of mask pixels [x0, x1) on row y, and the blob it belongs to.
+struct Run {
+  int y, x0, x1;
+  int blob;   // index into VegetationScratch::blobs after the first labelling
+  bool keep;  // takes part in the current labelling
+};
+/// A connected blob: area (pixels), pixel-coordinate sums, bounding box (inclusive).
+struct Blob {
+  double area, sum_x, sum_y;
+  int x0, x1, y0, y1;
+  bool split;  // cut into bands
+};
+
+/// Reusable buffers, so a detector allocates nothing per frame after the first.
+struct VegetationScratch {
+  cv::Mat resized, exg8, mask, tmp;
+  std::vector<Run> runs;
+  std::vector<int> row_first;  // index of the first run of each row (+ one past the end)
+  std::vector<int> parent, root_blob;
+  std::vector<Blob> blobs;
+};
+
+struct VegetationResult {
+  std::vector<PlantDetection> plants;  // frame pixel coordinates
+  double threshold = 0.0;              // ExG threshold used (Otsu or fixed)
+  double scale = 1.0;                  // frame pixels per processed pixel
+  cv::Mat mask;                        // processed-resolution mask (0/255); shares scratch
+};
+
+/// Segments a 3-channel 8-bit frame, RGB or BGR (both ExG forms are symmetric in R and B).
+void segment_vegetation(const cv::Mat& frame, const VegetationParams& params,
+                        VegetationScratch& scratch, VegetationResult& result);
+
+/// Wraps an ImageView in a cv::Mat header without copying. Returns an empty Mat for a view
+/// that is empty, not 3-channel, or has an impossible stride.
+cv::Mat wrap_color_view(const ImageView& frame);
+
+/// Copies `mask` (any resolution) into `out` at frame size (nearest-neighbour).
+void export_mask(const cv::Mat& mask, int width, int height, Detections& out);
+
+}  // namespace cropnav::exg

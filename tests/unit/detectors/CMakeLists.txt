@@ -1,0 +1,20 @@
+# Detector tests: the core's robust row fit, the exg and hough plugins, and the detect /
+# eval-rows commands (these run the built `cropnav` with the plugins of this build tree).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+cropnav_add_test(test_row_fit SOURCES test_row_fit.cpp)
+
+cropnav_add_test(test_detector_plugins SOURCES test_detector_plugins.cpp LIBS ${OpenCV_LIBS})
+if(TARGET cropnav_detector_exg AND TARGET cropnav_detector_hough)
+  add_dependencies(test_detector_plugins cropnav_detector_exg cropnav_detector_hough)
+endif()
+
+cropnav_add_test(test_detect_cli SOURCES test_detect_cli.cpp LIBS ${OpenCV_LIBS})
+# GCC 12 warns falsely (-Wrestrict, GCC bug 105329) on "literal" + std::string at -O3.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(test_detect_cli PRIVATE -Wno-restrict)
+endif()
+add_dependencies(test_detect_cli cropnav)
+if(TARGET cropnav_detector_exg AND TARGET cropnav_detector_hough)
+  add_dependencies(test_detect_cli cropnav_detector_exg cropnav_detector_hough)
+endif()

@@ -1,0 +1,177 @@
+// The exg and hough detector plugins, loaded through the plugin host from the build tree:
+// plant centres and areas on a synthetic frame, row lines on a synthetic field and on real
+// CRBD photographs, and frames they cannot use (gray, 1x1, broken stride, huge).
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cropnav/core/config.hpp"
+#include "cropnav/core/host.hpp"
+#include "synthetic_field.hpp"
+
+using namespace cropnav;
+
+namespace {
+
+std::shared_ptr<Detector> make(const std::string& name, const std::vector<Override>& sets = {}) {
+  PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
+  std::shared_ptr<Detector> det = host.create_detector(name);
+  det->configure(params_from_overrides(det->parameters(), sets, "test"));
+  return det;
+}
+
+ImageView view(const cv::Mat& m, PixelFormat format) {
+  return ImageView{m.data, m.cols, m.rows, static_cast<int>(m.step[0]), format, 0.0};
+}
+
+double row_u(const RowLine& r, double v) {
+  return r.u0_px + (r.u1_px - r.u0_px) * (v - r.v0_px) / (r.v1_px - r.v0_px);
+}
+
+}  // namespace
+
+TEST_CASE("exg finds plant centres and areas, drops specks", "[exg]") {
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(60, 90, 120));  // BGR soil
+  const cv::Scalar green(40, 160, 50);
+  cv::circle(img, {80, 60}, 10, green, cv::FILLED);
+  cv::circle(img, {200, 120}, 14, green, cv::FILLED);
+  cv::circle(img, {260, 200}, 8, green, cv::FILLED);
+  img.at<cv::Vec3b>(30, 300) = cv::Vec3b(40, 160, 50);  // a one-pixel speck
+  auto det = make("exg");
+  Detections out;
+  DetectOptions opt;
+  opt.want_mask = true;
+  det->detect(view(img, PixelFormat::kBgr8), opt, out);
+  REQUIRE(out.plants.size() == 3);
+  const double want[3][3] = {{80, 60, 10}, {200, 120, 14}, {260, 200, 8}};
+  for (const auto& w : want) {
+    bool found = false;
+    for (const auto& p : out.plants) {
+      if (std::hypot(p.u_px - w[0], p.v_px - w[1]) < 1.0) {
+        found = true;
+        CHECK(p.area_px == Approx(M_PI * w[2] * w[2]).epsilon(0.2));
+      }
+    }
+    CHECK(found);
+  }
+  CHECK(out.rows.empty());
+  REQUIRE(out.mask_width == 320);
+  REQUIRE(out.mask_height == 240);
+  CHECK(out.mask[120 * 320 + 200] == 255);
+  CHECK(out.mask[5 * 320 + 5] == 0);
+
+  // The same frame in RGB order gives the same plants.
+  cv::Mat rgb;
+  cv::cvtColor(img, rgb, cv::COLOR_BGR2RGB);
+  Detections out_rgb;
+  det->detect(view(rgb, PixelFormat::kRgb8), {}, out_rgb);
+  REQUIRE(out_rgb.plants.size() == 3);
+  CHECK(out_rgb.mask.empty());
+  for (std::size_t i = 0; i < out.plants.size(); ++i) {
+    CHECK(out_rgb.plants[i].u_px == Approx(out.plants[i].u_px));
+    CHECK(out_rgb.plants[i].v_px == Approx(out.plants[i].v_px));
+  }
+}
+
+TEST_CASE("exg options: normalized form and a fixed threshold", "[exg]") {
+  cv::Mat img(120, 160, CV_8UC3, cv::Scalar(60, 90, 120));
+  cv::circle(img, {80, 60}, 12, cv::Scalar(40, 160, 50), cv::FILLED);
+  Detections out;
+  make("exg", {{"form", "normalized"}})->detect(view(img, PixelFormat::kBgr8), {}, out);
+  CHECK(out.plants.size() == 1);
+  // A fixed threshold above the plant's ExG (2*160-50-40 = 230) finds nothing.
+  make("exg", {{"threshold", "240"}})->detect(view(img, PixelFormat::kBgr8), {}, out);
+  CHECK(out.plants.empty());
+  make("exg", {{"threshold", "100"}})->detect(view(img, PixelFormat::kBgr8), {}, out);
+  CHECK(out.plants.size() == 1);
+  // Out-of-range and unknown parameters are refused by the host's validation.
+  auto det = make("exg");
+  CHECK_THROWS_AS(params_from_overrides(det->parameters(), {{"min_area_px", "-1"}}, "t"),
+                  ConfigError);
+  CHECK_THROWS_AS(params_from_overrides(det->parameters(), {{"no_such_key", "1"}}, "t"),
+                  ConfigError);
+}
+
+TEST_CASE("detectors give empty detections for frames they cannot use", "[exg][hough]") {
+  for (const char* name : {"exg", "hough"}) {
+    auto det = make(name);
+    Detections out;
+    out.plants.push_back({1, 1, 1});  // stale content must be cleared
+    cv::Mat gray(240, 320, CV_8UC1, cv::Scalar(128));
+    det->detect(view(gray, PixelFormat::kGray8), {}, out);
+    CHECK(out.plants.empty());
+    CHECK(out.rows.empty());
+    CHECK(out.tracked_row == -1);
+    cv::Mat one(1, 1, CV_8UC3, cv::Scalar(40, 160, 50));
+    det->detect(view(one, PixelFormat::kBgr8), {}, out);
+    CHECK(out.rows.empty());
+    det->detect(ImageView{}, {}, out);
+    CHECK(out.plants.empty());
+    ImageView bad = view(one, PixelFormat::kBgr8);
+    bad.stride_bytes = 1;  // shorter than a row
+    det->detect(bad, {}, out);
+    CHECK(out.plants.empty());
+  }
+}
+
+TEST_CASE("a very wide frame is downscaled and plant positions scale back", "[exg]") {
+  cv::Mat img(1500, 4000, CV_8UC3, cv::Scalar(60, 90, 120));
+  cv::circle(img, {1000, 700}, 60, cv::Scalar(40, 160, 50), cv::FILLED);
+  Detections out;
+  make("exg")->detect(view(img, PixelFormat::kBgr8), {}, out);
+  REQUIRE(out.plants.size() == 1);
+  CHECK(out.plants[0].u_px == Approx(1000).margin(3));
+  CHECK(out.plants[0].v_px == Approx(700).margin(3));
+  CHECK(out.plants[0].area_px == Approx(M_PI * 60 * 60).epsilon(0.1));
+}
+
+TEST_CASE("hough finds every row of a synthetic field, weeds or not", "[hough]") {
+  test::SyntheticField field;
+  field.weeds = 60;
+  const cv::Mat img = field.render(true);
+  // Both refit point sources: mask runs (default) and plant centres.
+  const std::string points = GENERATE(std::string("runs"), std::string("plants"));
+  INFO("row_points=" << points);
+  auto det = make("hough", {{"row_points", points}});
+  Detections out;
+  det->detect(view(img, PixelFormat::kRgb8), {}, out);
+  const double v_b = field.height_px - 1.0;
+  // Rows crossing the bottom edge: k = -2..1 (k = 2 crosses at 630 < 640 as well).
+  int expected = 0;
+  for (int k = -field.rows_each_side; k <= field.rows_each_side; ++k)
+    expected += field.row_bottom_u(k) >= 0 && field.row_bottom_u(k) < field.width_px;
+  REQUIRE(static_cast<int>(out.rows.size()) == expected);
+  for (const RowLine& r : out.rows) {
+    // Each row matches one true row over the lower half of the frame, within 3 px.
+    double best = 1e9;
+    for (int k = -field.rows_each_side; k <= field.rows_each_side; ++k) {
+      double worst = 0;
+      for (double v = field.height_px / 2.0; v <= v_b; v += 10)
+        worst = std::max(worst, std::abs(row_u(r, v) - field.row_u(k, v)));
+      best = std::min(best, worst);
+    }
+    CHECK(best < 3.0);
+    CHECK(r.v0_px >= r.v1_px);  // bottom end first
+  }
+  REQUIRE(out.tracked_row >= 0);
+  CHECK(row_u(out.rows[out.tracked_row], v_b) == Approx(field.centre_row_u_px).margin(3.0));
+
+  // Deterministic: the same frame gives the same rows.
+  Detections again;
+  det->detect(view(img, PixelFormat::kRgb8), {}, again);
+  REQUIRE(again.rows.size() == out.rows.size());
+  for (std::size_t i = 0; i < out.rows.size(); ++i) CHECK(again.rows[i].u0_px == out.rows[i].u0_px);
+}
+
+TEST_CASE("hough on a real CRBD photograph", "[hough]") {
+  const std::string path =
+      std::string(CROPNAV_SHARED_DATA_DIR) + "/real_rows/crbd/images/crop_row_001.JPG";
+  const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
+  REQUIRE(!img.empty());
+  Detections out;
+  make("hough")->detect(view(img, PixelFormat::kBgr8), {}, out);
+  // Ground truth (crop_row_001.crp, bottom row): rows at 160 + c + k d = 159.9 + k 111.6.
+  REQUIRE(out.tracked_row >= 0);
+  CHECK(row_u(out.rows[out.tracked_row], 239) == Approx(159.9).margin(8.0));
+  CHECK(out.rows.size() >= 3);
+}
