@@ -122,6 +122,9 @@ class BOOST_SYMBOL_VISIBLE Backend : public Plugin {
   // Simulation only: ground truth for the evaluator. The host never passes these to plugins.
   virtual const GroundTruth* ground_truth() const { return nullptr; }
   virtual bool true_pose(Pose3& /*pose*/) const { return false; }
+  /// Simulation only (`cropnav render`): a top view of the whole world with the robot, longest
+  /// side max_side_px. The view stays valid until the next call. False when there is none.
+  virtual bool render_overview(int /*max_side_px*/, ImageView& /*image*/) { return false; }
 };
 
 }  // namespace cropnav

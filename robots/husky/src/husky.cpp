@@ -1,0 +1,66 @@
+// Clearpath Husky A200: skid-steer, four wheels, cameras front and back on a mast.
+#include <cmath>
+
+#include "cropnav/core/plugin.hpp"
+#include "cropnav/robots/robot_model.hpp"
+
+namespace {
+
+using namespace cropnav;
+
+RobotDescription husky_defaults() {
+  RobotDescription d;
+  d.name = "husky";
+  d.drive = DriveType::kSkidSteer;
+  d.mass_kg = 50.0;
+  d.chassis_length_m = 0.99;
+  d.chassis_width_m = 0.57;
+  d.chassis_height_m = 0.25;
+  d.chassis_clearance_m = 0.13;
+  d.wheel_radius_m = 0.165;
+  d.wheel_width_m = 0.114;
+  d.wheel_mass_kg = 2.0;
+  d.track_m = 0.571;
+  d.effective_track_m = 0.555;
+  d.wheelbase_m = 0.512;
+  d.wheels_per_side = 2;
+  d.max_wheel_speed_radps = 1.0 / 0.165 * 1.0;  // top speed 1.0 m/s at the wheel radius
+  d.max_wheel_torque_nm = 30.0;
+  d.wheel_friction = 1.0;
+  d.max_speed_mps = 1.0;
+  d.max_yaw_rate_radps = 2.0;
+  d.max_accel_mps2 = 1.0;
+  d.max_yaw_accel_radps2 = 3.0;
+  CameraSetup cam;
+  cam.mount = CameraMount{0.4, 0.0, 0.7, 75.0 * M_PI / 180.0, false};
+  cam.intrinsics = CameraIntrinsics::from_hfov(640, 480, 70.0 * M_PI / 180.0);
+  d.front_camera = cam;
+  d.back_camera = cam;
+  d.back_camera.mount.x_m = -0.4;
+  d.back_camera.mount.faces_backward = true;
+  return d;
+}
+
+class Husky final : public Robot {
+ public:
+  Husky() : description_(husky_defaults()) {}
+  ParamSpecs parameters() const override { return robots::robot_specs(husky_defaults()); }
+  void configure(const ParamSet& params) override {
+    description_ = robots::description_from_params(husky_defaults(), params);
+  }
+  RobotDescription describe() const override { return description_; }
+  // Skid-steer: both wheels of a side get the same speed; the effective track accounts for
+  // the lateral slip of the wheels while turning.
+  WheelCommand mix(const VelocityCommand& command) const override {
+    return robots::mix_unicycle(command, description_.effective_track_m,
+                                description_.wheel_radius_m, description_.max_wheel_speed_radps);
+  }
+
+ private:
+  RobotDescription description_;
+};
+
+}  // namespace
+
+CROPNAV_EXPORT_PLUGIN(robot, "husky", Husky,
+                      "Clearpath Husky A200: skid-steer, 4 wheels, front and back cameras")

@@ -1,0 +1,73 @@
+// Headless OpenGL rendering of the field through EGL: no window, no X server. Mesa's software
+// renderer (surfaceless platform) on CPU-only machines, the NVIDIA EGL device when present.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "cropnav/core/types.hpp"
+#include "cropnav/simulator/field.hpp"
+#include "cropnav/simulator/terrain.hpp"
+#include "cropnav/simulator/world_params.hpp"
+
+namespace cropnav::sim {
+
+/// An OpenGL 3.3 core context with no surface. Throws std::runtime_error naming each platform
+/// tried and why it failed.
+class EglContext {
+ public:
+  /// platform: "auto", "device", "surfaceless" or "default".
+  explicit EglContext(const std::string& platform = "auto");
+  ~EglContext();
+  EglContext(const EglContext&) = delete;
+  EglContext& operator=(const EglContext&) = delete;
+  void make_current() const;
+  /// "platform=...; GL_VENDOR / GL_RENDERER / GL_VERSION".
+  const std::string& description() const { return description_; }
+
+ private:
+  void* display_ = nullptr;
+  void* context_ = nullptr;
+  std::string description_;
+};
+
+struct RenderOptions {
+  LightConfig light;
+  double near_clip_m = 0.03;
+  double far_clip_m = 30.0;
+};
+
+struct RenderStats {
+  int chunks_total = 0;
+  int chunks_drawn = 0;
+  long triangles_drawn = 0;
+};
+
+/// Draws terrain, plants and weeds. Geometry lives in GPU buffers split into square chunks,
+/// culled against the view frustum, so a frame costs what the camera sees, not the field size.
+class Renderer {
+ public:
+  /// Needs `context`, which must outlive the renderer. Uploads the whole field once.
+  Renderer(const EglContext& context, const Field& field, const Terrain& terrain,
+           const RenderOptions& options);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Renders what `camera` sees with the robot at T_world_robot (row-major 4x4) into `out`
+  /// (kRgb8, row 0 = top). exposure_gain scales the shading.
+  void render_camera(const CameraSetup& camera, const double T_world_robot[16],
+                     double exposure_gain, Image& out);
+  /// A top view of the whole field (orthographic) with the robot footprint, longest side
+  /// max_side_px.
+  void render_topdown(const RobotDescription& robot, const double T_world_robot[16],
+                      int max_side_px, Image& out);
+  const RenderStats& last_stats() const { return stats_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  RenderStats stats_;
+};
+
+}  // namespace cropnav::sim

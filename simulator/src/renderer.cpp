@@ -1,0 +1,610 @@
+#define GL_GLEXT_PROTOTYPES
+#include "cropnav/simulator/renderer.hpp"
+
+#include <GL/glcorearb.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cropnav/core/camera_model.hpp"
+#include "cropnav/simulator/rng.hpp"
+
+namespace cropnav::sim {
+
+namespace {
+
+constexpr double kChunkM = 1.0;  // side of a culling chunk
+
+// Lighting per vertex (Gouraud): the software rasteriser's cost is per fragment, so the
+// fragment shader only passes the colour on.
+const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec3 a_color;
+uniform mat4 u_clip_from_local;  // applied to (world position - u_origin)
+uniform vec3 u_origin;
+uniform vec3 u_sun;
+uniform float u_ambient;
+uniform float u_gain;
+uniform int u_soil;
+out vec3 v_color;
+void main() {
+  float d = dot(normalize(a_normal), u_sun);
+  // Soil is lit from above only; thin leaves from either side.
+  float diffuse = u_soil == 1 ? max(d, 0.0) : abs(d);
+  v_color = clamp(a_color * (u_ambient + (1.0 - u_ambient) * diffuse) * u_gain, 0.0, 1.0);
+  gl_Position = u_clip_from_local * vec4(a_pos - u_origin, 1.0);
+}
+)";
+
+const char* kFragmentShader = R"(#version 330 core
+in vec3 v_color;
+out vec4 o_color;
+void main() { o_color = vec4(v_color, 1.0); }
+)";
+
+struct Vertex {
+  float pos[3];
+  float normal[3];
+  float color[3];
+};
+
+struct Aabb {
+  double lo[3] = {1e300, 1e300, 1e300};
+  double hi[3] = {-1e300, -1e300, -1e300};
+  void add(double x, double y, double z) {
+    const double p[3] = {x, y, z};
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], p[k]);
+      hi[k] = std::max(hi[k], p[k]);
+    }
+  }
+  bool empty() const { return lo[0] > hi[0]; }
+};
+
+struct Chunk {
+  Aabb box;
+  GLint first = 0;  // first index (terrain) or vertex (plants)
+  GLsizei count = 0;
+};
+
+using Mat4 = std::array<double, 16>;  // row-major
+
+Mat4 multiply(const Mat4& a, const Mat4& b) {
+  Mat4 c{};
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k)
+      for (int col = 0; col < 4; ++col) c[r * 4 + col] += a[r * 4 + k] * b[k * 4 + col];
+  return c;
+}
+
+// Frustum test of a box given relative to the origin used by the clip matrix.
+bool box_visible(const Mat4& M, const Aabb& b, const double origin[3]) {
+  for (int plane = 0; plane < 6; ++plane) {
+    const int row = plane / 2;
+    const double sign = plane % 2 == 0 ? 1.0 : -1.0;
+    double n[4];
+    for (int k = 0; k < 4; ++k) n[k] = M[12 + k] + sign * M[row * 4 + k];
+    double d = n[3];
+    for (int k = 0; k < 3; ++k) d += n[k] * ((n[k] >= 0 ? b.hi[k] : b.lo[k]) - origin[k]);
+    if (d < 0.0) return false;
+  }
+  return true;
+}
+
+GLuint compile(GLenum type, const char* source) {
+  const GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("sim renderer: shader compile failed: ") + log);
+  }
+  return shader;
+}
+
+void set_vertex_layout() {
+  glEnableVertexAttribArray(0);
+  glEnableVertexAttribArray(1);
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                        reinterpret_cast<void*>(offsetof(Vertex, pos)));
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                        reinterpret_cast<void*>(offsetof(Vertex, normal)));
+  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                        reinterpret_cast<void*>(offsetof(Vertex, color)));
+}
+
+void push_triangle(std::vector<Vertex>& out, const double a[3], const double b[3],
+                   const double c[3], const float color[3]) {
+  double u[3], v[3], n[3];
+  for (int k = 0; k < 3; ++k) {
+    u[k] = b[k] - a[k];
+    v[k] = c[k] - a[k];
+  }
+  n[0] = u[1] * v[2] - u[2] * v[1];
+  n[1] = u[2] * v[0] - u[0] * v[2];
+  n[2] = u[0] * v[1] - u[1] * v[0];
+  double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (len < 1e-15) {
+    n[0] = n[1] = 0.0;
+    n[2] = len = 1.0;
+  }
+  if (n[2] < 0) len = -len;  // face up, for consistent two-sided lighting
+  for (const double* p : {a, b, c}) {
+    Vertex vert{};
+    for (int k = 0; k < 3; ++k) {
+      vert.pos[k] = static_cast<float>(p[k]);
+      vert.normal[k] = static_cast<float>(n[k] / len);
+      vert.color[k] = color[k];
+    }
+    out.push_back(vert);
+  }
+}
+
+// A rosette of leaves: each leaf a diamond folded along its midrib, rising to
+// height_ratio * length at its widest part.
+void append_plant(std::vector<Vertex>& out, Aabb& box, const Plant& p, double ground_z,
+                  const FieldConfig& config) {
+  const bool weed = p.row < 0;
+  Rng rng(p.shape_seed);
+  const double variation = weed ? 0.3 : config.leaf_variation;
+  const double width_ratio = weed ? 0.18 : 0.42;
+  const double lift_m = 0.001;  // keeps flat leaves in front of the soil
+  for (int k = 0; k < p.leaves; ++k) {
+    const double length = p.radius_m * (1.0 + variation * rng.uniform(-1.0, 1.0) * 0.5);
+    const double angle = p.rotation_rad + 2.0 * M_PI * k / p.leaves +
+                         variation * rng.uniform(-1.0, 1.0) * (M_PI / p.leaves);
+    const double shade = std::clamp(p.shade + 0.25 * variation * rng.uniform(-1.0, 1.0), 0.0, 1.0);
+    const double rise = config.height_ratio * length;
+    const double ca = std::cos(angle), sa = std::sin(angle);
+    const double half_width = 0.5 * width_ratio * length;
+    float color[3];
+    if (weed) {
+      color[0] = static_cast<float>(0.30 + 0.12 * shade);
+      color[1] = static_cast<float>(0.50 + 0.12 * shade);
+      color[2] = static_cast<float>(0.10 + 0.05 * shade);
+    } else {
+      color[0] = static_cast<float>(0.10 + 0.12 * shade);
+      color[1] = static_cast<float>(0.38 + 0.22 * shade);
+      color[2] = static_cast<float>(0.06 + 0.08 * shade);
+    }
+    // A lanceolate leaf: pointed at both ends, widest in the middle, arching up along its
+    // midrib with the edges folded down; kSegments strips along its length.
+    constexpr int kSegments = 3;
+    double rib[kSegments + 1][3], left[kSegments + 1][3], right[kSegments + 1][3];
+    for (int s = 0; s <= kSegments; ++s) {
+      const double t = static_cast<double>(s) / kSegments;
+      const double w = half_width * std::pow(std::sin(M_PI * t), 0.7);
+      const double z = ground_z + lift_m + rise * std::sin(0.85 * M_PI * t);
+      const double fold = 0.5 * config.height_ratio * w;
+      const double cx = p.x_m + length * t * ca, cy = p.y_m + length * t * sa;
+      rib[s][0] = cx;
+      rib[s][1] = cy;
+      rib[s][2] = z;
+      left[s][0] = cx - w * sa;
+      left[s][1] = cy + w * ca;
+      left[s][2] = z - fold;
+      right[s][0] = cx + w * sa;
+      right[s][1] = cy - w * ca;
+      right[s][2] = z - fold;
+    }
+    for (int s = 0; s < kSegments; ++s) {
+      // Each strip is a quad per side; its outer edge shrinks to a point at base and tip.
+      if (s + 1 < kSegments) {
+        push_triangle(out, rib[s], rib[s + 1], left[s + 1], color);
+        push_triangle(out, rib[s], right[s + 1], rib[s + 1], color);
+      }
+      if (s > 0) {
+        push_triangle(out, rib[s], left[s + 1], left[s], color);
+        push_triangle(out, rib[s], right[s], right[s + 1], color);
+      }
+    }
+    for (int s = 0; s <= kSegments; ++s) {
+      for (const double* q : {rib[s], left[s], right[s]}) box.add(q[0], q[1], q[2]);
+    }
+  }
+  // The heart of the rosette joins the leaves (thin leaf bases alone would meet in a point).
+  const double hub_m = 0.22 * p.radius_m;
+  const double hub_z = ground_z + lift_m + 0.3 * config.height_ratio * p.radius_m;
+  const float hub_color[3] = {weed ? 0.36f : 0.14f, weed ? 0.55f : 0.46f, weed ? 0.12f : 0.09f};
+  const double centre[3] = {p.x_m, p.y_m, hub_z};
+  constexpr int kHubSides = 8;
+  for (int k = 0; k < kHubSides; ++k) {
+    const double a0 = p.rotation_rad + 2.0 * M_PI * k / kHubSides;
+    const double a1 = p.rotation_rad + 2.0 * M_PI * (k + 1) / kHubSides;
+    const double q0[3] = {p.x_m + hub_m * std::cos(a0), p.y_m + hub_m * std::sin(a0),
+                          ground_z + lift_m};
+    const double q1[3] = {p.x_m + hub_m * std::cos(a1), p.y_m + hub_m * std::sin(a1),
+                          ground_z + lift_m};
+    push_triangle(out, centre, q0, q1, hub_color);
+  }
+  box.add(p.x_m, p.y_m, hub_z);
+}
+
+void soil_color(double x, double y, int i, int j, float c[3]) {
+  // Large-scale variation of soil moisture and tint plus per-vertex grain (clods), both fixed
+  // to the ground; baked into the vertices so it costs nothing per pixel.
+  const double v = 0.5 + 0.25 * std::sin(0.9 * x + 1.7 * std::sin(0.35 * y)) *
+                             std::cos(0.7 * y + 0.8 * std::sin(0.5 * x));
+  const std::uint64_t h =
+      mix64((static_cast<std::uint64_t>(i) << 32) ^ static_cast<std::uint64_t>(j));
+  const double grain = 0.88 + 0.24 * static_cast<double>(h >> 11) * 0x1.0p-53;
+  c[0] = static_cast<float>((0.42 + 0.10 * v) * grain);
+  c[1] = static_cast<float>((0.31 + 0.07 * v) * grain);
+  c[2] = static_cast<float>((0.22 + 0.04 * v) * grain);
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  const EglContext* context = nullptr;
+  RenderOptions options;
+  GLuint program = 0;
+  GLint u_clip = -1, u_origin = -1, u_sun = -1, u_ambient = -1, u_gain = -1, u_soil = -1;
+  GLuint terrain_vao = 0, terrain_vbo = 0, terrain_ibo = 0;
+  GLuint plant_vao = 0, plant_vbo = 0;
+  GLuint robot_vao = 0, robot_vbo = 0;
+  std::vector<Chunk> terrain_chunks, plant_chunks;
+  Aabb field_box;     // the whole terrain
+  Aabb overview_box;  // what the top view shows: rows, plants and headland plus 1 m
+  GLuint fbo = 0, color_rb = 0, depth_rb = 0;
+  int fbo_width = 0, fbo_height = 0;
+  float sun[3] = {0, 0, 1};
+  std::vector<std::uint8_t> rgba;  // readback buffer
+
+  void ensure_framebuffer(int w, int h) {
+    if (fbo != 0 && w == fbo_width && h == fbo_height) return;
+    if (fbo == 0) {
+      glGenFramebuffers(1, &fbo);
+      glGenRenderbuffers(1, &color_rb);
+      glGenRenderbuffers(1, &depth_rb);
+    }
+    glBindRenderbuffer(GL_RENDERBUFFER, color_rb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+    glBindRenderbuffer(GL_RENDERBUFFER, depth_rb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_rb);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      throw std::runtime_error("sim renderer: framebuffer " + std::to_string(w) + "x" +
+                               std::to_string(h) + " incomplete");
+    }
+    fbo_width = w;
+    fbo_height = h;
+  }
+
+  // Draws the visible chunks with clip = M * (p - origin) and reads the image back.
+  void draw(const Mat4& M, const double origin[3], double gain, int w, int h, Image& out,
+            RenderStats& stats, bool draw_robot, GLsizei robot_vertices) {
+    ensure_framebuffer(w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glViewport(0, 0, w, h);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDisable(GL_CULL_FACE);
+    glClearColor(0.62f, 0.74f, 0.86f, 1.0f);  // sky
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glUseProgram(program);
+    float m[16];
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c)
+        m[c * 4 + r] = static_cast<float>(M[r * 4 + c]);  // to column-major
+    glUniformMatrix4fv(u_clip, 1, GL_FALSE, m);
+    glUniform3f(u_origin, static_cast<float>(origin[0]), static_cast<float>(origin[1]),
+                static_cast<float>(origin[2]));
+    glUniform3fv(u_sun, 1, sun);
+    glUniform1f(u_ambient, static_cast<float>(options.light.ambient));
+    glUniform1f(u_gain, static_cast<float>(gain));
+    stats = RenderStats{};
+    stats.chunks_total = static_cast<int>(terrain_chunks.size() + plant_chunks.size());
+
+    glUniform1i(u_soil, 1);
+    // Push the soil back a little so leaves lying on it win the depth test.
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(1.0f, 2.0f);
+    glBindVertexArray(terrain_vao);
+    for (const Chunk& c : terrain_chunks) {
+      if (!box_visible(M, c.box, origin)) continue;
+      glDrawElements(GL_TRIANGLES, c.count, GL_UNSIGNED_INT,
+                     reinterpret_cast<void*>(static_cast<std::size_t>(c.first) * sizeof(GLuint)));
+      ++stats.chunks_drawn;
+      stats.triangles_drawn += c.count / 3;
+    }
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    glUniform1i(u_soil, 0);
+    glBindVertexArray(plant_vao);
+    for (const Chunk& c : plant_chunks) {
+      if (c.count == 0 || !box_visible(M, c.box, origin)) continue;
+      glDrawArrays(GL_TRIANGLES, c.first, c.count);
+      ++stats.chunks_drawn;
+      stats.triangles_drawn += c.count / 3;
+    }
+    if (draw_robot && robot_vertices > 0) {
+      glBindVertexArray(robot_vao);
+      glDrawArrays(GL_TRIANGLES, 0, robot_vertices);
+    }
+    glBindVertexArray(0);
+
+    out.width = w;
+    out.height = h;
+    out.format = PixelFormat::kRgb8;
+    out.pixels.resize(static_cast<std::size_t>(w) * h * 3);
+    // Memory row 0 is image row 0 (top): the projection already flips y. RGBA is the
+    // renderbuffer's own layout (the fast path in Mesa); drop alpha here.
+    rgba.resize(static_cast<std::size_t>(w) * h * 4);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+    // Four pixels per round: 16 bytes in, 12 bytes out (the frame width is a multiple of 4
+    // for every camera we use; the tail is done one pixel at a time).
+    const std::uint8_t* src = rgba.data();
+    std::uint8_t* dst = out.pixels.data();
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    std::size_t k = 0;
+    for (; k + 4 <= n; k += 4, src += 16, dst += 12) {
+      std::uint32_t p[4];
+      std::memcpy(p, src, 16);
+      const std::uint32_t q[3] = {(p[0] & 0xFFFFFFu) | (p[1] << 24),
+                                  ((p[1] >> 8) & 0xFFFFu) | (p[2] << 16),
+                                  ((p[2] >> 16) & 0xFFu) | (p[3] << 8)};
+      std::memcpy(dst, q, 12);
+    }
+    for (; k < n; ++k, src += 4, dst += 3) {
+      dst[0] = src[0];
+      dst[1] = src[1];
+      dst[2] = src[2];
+    }
+  }
+};
+
+Renderer::Renderer(const EglContext& context, const Field& field, const Terrain& terrain,
+                   const RenderOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.context = &context;
+  m.options = options;
+  context.make_current();
+  const double el = options.light.sun_elevation_deg * M_PI / 180.0;
+  const double az = options.light.sun_azimuth_deg * M_PI / 180.0;
+  m.sun[0] = static_cast<float>(std::cos(el) * std::cos(az));
+  m.sun[1] = static_cast<float>(std::cos(el) * std::sin(az));
+  m.sun[2] = static_cast<float>(std::sin(el));
+
+  const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
+  const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
+  m.program = glCreateProgram();
+  glAttachShader(m.program, vs);
+  glAttachShader(m.program, fs);
+  glLinkProgram(m.program);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint linked = 0;
+  glGetProgramiv(m.program, GL_LINK_STATUS, &linked);
+  if (!linked) throw std::runtime_error("sim renderer: shader program failed to link");
+  m.u_clip = glGetUniformLocation(m.program, "u_clip_from_local");
+  m.u_origin = glGetUniformLocation(m.program, "u_origin");
+  m.u_sun = glGetUniformLocation(m.program, "u_sun");
+  m.u_ambient = glGetUniformLocation(m.program, "u_ambient");
+  m.u_gain = glGetUniformLocation(m.program, "u_gain");
+  m.u_soil = glGetUniformLocation(m.program, "u_soil");
+
+  // Terrain: one vertex per grid point, indices grouped by chunk, triangulated like Bullet's
+  // heightfield (diagonal from (i+1, j) to (i, j+1)).
+  std::vector<Vertex> vertices(static_cast<std::size_t>(terrain.nx) * terrain.ny);
+  for (int j = 0; j < terrain.ny; ++j) {
+    for (int i = 0; i < terrain.nx; ++i) {
+      Vertex& v = vertices[static_cast<std::size_t>(j) * terrain.nx + i];
+      const double x = terrain.x0_m + i * terrain.resolution_m;
+      const double y = terrain.y0_m + j * terrain.resolution_m;
+      v.pos[0] = static_cast<float>(x);
+      v.pos[1] = static_cast<float>(y);
+      v.pos[2] = terrain.at(i, j);
+      terrain.normal_at(i, j, v.normal);
+      soil_color(x, y, i, j, v.color);
+      m.field_box.add(x, y, terrain.at(i, j));
+    }
+  }
+  const int cells_per_chunk =
+      std::max(1, static_cast<int>(std::lround(kChunkM / terrain.resolution_m)));
+  std::vector<GLuint> indices;
+  for (int cj = 0; cj < terrain.ny - 1; cj += cells_per_chunk) {
+    for (int ci = 0; ci < terrain.nx - 1; ci += cells_per_chunk) {
+      Chunk chunk;
+      chunk.first = static_cast<GLint>(indices.size());
+      for (int j = cj; j < std::min(cj + cells_per_chunk, terrain.ny - 1); ++j) {
+        for (int i = ci; i < std::min(ci + cells_per_chunk, terrain.nx - 1); ++i) {
+          const GLuint i00 = static_cast<GLuint>(j * terrain.nx + i), i10 = i00 + 1;
+          const GLuint i01 = i00 + static_cast<GLuint>(terrain.nx), i11 = i01 + 1;
+          indices.insert(indices.end(), {i00, i01, i10, i10, i01, i11});
+          for (GLuint idx : {i00, i10, i01, i11}) {
+            chunk.box.add(vertices[idx].pos[0], vertices[idx].pos[1], vertices[idx].pos[2]);
+          }
+        }
+      }
+      chunk.count = static_cast<GLsizei>(indices.size()) - chunk.first;
+      m.terrain_chunks.push_back(chunk);
+    }
+  }
+  glGenVertexArrays(1, &m.terrain_vao);
+  glBindVertexArray(m.terrain_vao);
+  glGenBuffers(1, &m.terrain_vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, m.terrain_vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(Vertex)),
+               vertices.data(), GL_STATIC_DRAW);
+  glGenBuffers(1, &m.terrain_ibo);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.terrain_ibo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(GLuint)),
+               indices.data(), GL_STATIC_DRAW);
+  set_vertex_layout();
+  glBindVertexArray(0);
+
+  const double border_m = field.config.headland_m + 1.0;
+  m.overview_box.add(field.min_x_m - border_m, field.min_y_m - border_m, m.field_box.lo[2]);
+  m.overview_box.add(field.max_x_m + border_m, field.max_y_m + border_m, m.field_box.hi[2]);
+
+  // Plants and weeds, bucketed by the chunk of their centre.
+  const int chunks_x =
+      static_cast<int>(std::ceil((terrain.x_max_m() - terrain.x0_m) / kChunkM)) + 1;
+  const int chunks_y =
+      static_cast<int>(std::ceil((terrain.y_max_m() - terrain.y0_m) / kChunkM)) + 1;
+  std::vector<std::vector<const Plant*>> buckets(static_cast<std::size_t>(chunks_x) * chunks_y);
+  for (const Plant& p : field.plants) {
+    const int cx = std::clamp(static_cast<int>((p.x_m - terrain.x0_m) / kChunkM), 0, chunks_x - 1);
+    const int cy = std::clamp(static_cast<int>((p.y_m - terrain.y0_m) / kChunkM), 0, chunks_y - 1);
+    buckets[static_cast<std::size_t>(cy) * chunks_x + cx].push_back(&p);
+  }
+  std::vector<Vertex> plant_vertices;
+  for (const auto& bucket : buckets) {
+    if (bucket.empty()) continue;
+    Chunk chunk;
+    chunk.first = static_cast<GLint>(plant_vertices.size());
+    for (const Plant* p : bucket) {
+      append_plant(plant_vertices, chunk.box, *p, terrain.height_at(p->x_m, p->y_m), field.config);
+    }
+    chunk.count = static_cast<GLsizei>(plant_vertices.size()) - chunk.first;
+    m.plant_chunks.push_back(chunk);
+  }
+  glGenVertexArrays(1, &m.plant_vao);
+  glBindVertexArray(m.plant_vao);
+  glGenBuffers(1, &m.plant_vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, m.plant_vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(plant_vertices.size() * sizeof(Vertex)),
+               plant_vertices.empty() ? nullptr : plant_vertices.data(), GL_STATIC_DRAW);
+  set_vertex_layout();
+  glGenVertexArrays(1, &m.robot_vao);
+  glBindVertexArray(m.robot_vao);
+  glGenBuffers(1, &m.robot_vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, m.robot_vbo);
+  set_vertex_layout();
+  glBindVertexArray(0);
+  if (glGetError() != GL_NO_ERROR)
+    throw std::runtime_error("sim renderer: OpenGL error during setup");
+}
+
+Renderer::~Renderer() {
+  Impl& m = *impl_;
+  try {
+    m.context->make_current();
+  } catch (...) {
+    return;  // context gone: nothing to free
+  }
+  glDeleteProgram(m.program);
+  const GLuint buffers[] = {m.terrain_vbo, m.terrain_ibo, m.plant_vbo, m.robot_vbo};
+  glDeleteBuffers(4, buffers);
+  const GLuint arrays[] = {m.terrain_vao, m.plant_vao, m.robot_vao};
+  glDeleteVertexArrays(3, arrays);
+  if (m.fbo != 0) {
+    glDeleteFramebuffers(1, &m.fbo);
+    const GLuint rbs[] = {m.color_rb, m.depth_rb};
+    glDeleteRenderbuffers(2, rbs);
+  }
+}
+
+void Renderer::render_camera(const CameraSetup& camera, const double T[16], double gain,
+                             Image& out) {
+  Impl& m = *impl_;
+  m.context->make_current();
+  // T_world_camera = T_world_robot * T_robot_camera, from the core's camera model so the
+  // rendering and project_robot_point agree by construction.
+  const CameraInRobot rc = camera_in_robot(camera.mount);
+  double R_wc[9], origin[3];
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      R_wc[r * 3 + c] = 0.0;
+      for (int k = 0; k < 3; ++k) R_wc[r * 3 + c] += T[r * 4 + k] * rc.R_robot_camera[k * 3 + c];
+    }
+    origin[r] = T[r * 4 + 3] + T[r * 4 + 0] * rc.t_robot_camera.x +
+                T[r * 4 + 1] * rc.t_robot_camera.y + T[r * 4 + 2] * rc.t_robot_camera.z;
+  }
+  Mat4 view{};  // p_C = R_wc^T (p_W - origin)
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) view[r * 4 + c] = R_wc[c * 3 + r];
+  view[15] = 1.0;
+  // Pinhole projection from the intrinsics. Pixel centres are at integer (u, v) (OpenCV),
+  // GL's at +0.5; y is not negated, so GL's framebuffer row r is image row r (top first).
+  const CameraIntrinsics& k = camera.intrinsics;
+  const double w = k.width_px, h = k.height_px;
+  const double n = m.options.near_clip_m, f = m.options.far_clip_m;
+  Mat4 proj{};
+  proj[0] = 2.0 * k.fx_px / w;
+  proj[2] = 2.0 * (k.cx_px + 0.5) / w - 1.0;
+  proj[5] = 2.0 * k.fy_px / h;
+  proj[6] = 2.0 * (k.cy_px + 0.5) / h - 1.0;
+  proj[10] = (f + n) / (f - n);
+  proj[11] = -2.0 * f * n / (f - n);
+  proj[14] = 1.0;
+  m.draw(multiply(proj, view), origin, gain, k.width_px, k.height_px, out, stats_, false, 0);
+}
+
+void Renderer::render_topdown(const RobotDescription& robot, const double T[16], int max_side_px,
+                              Image& out) {
+  Impl& m = *impl_;
+  m.context->make_current();
+  // The robot as boxes: chassis (Husky yellow) with a dark front half marker and the wheels.
+  std::vector<Vertex> verts;
+  auto add_box = [&](double cx, double cy, double cz, double hx, double hy, double hz,
+                     const float color[3]) {
+    double corners[8][3];
+    for (int c = 0; c < 8; ++c) {
+      const double local[3] = {cx + ((c & 1) ? hx : -hx), cy + ((c & 2) ? hy : -hy),
+                               cz + ((c & 4) ? hz : -hz)};
+      for (int r = 0; r < 3; ++r) {
+        corners[c][r] = T[r * 4 + 3];
+        for (int j = 0; j < 3; ++j) corners[c][r] += T[r * 4 + j] * local[j];
+      }
+    }
+    static const int faces[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                    {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+    for (const auto& f : faces) {
+      push_triangle(verts, corners[f[0]], corners[f[1]], corners[f[2]], color);
+      push_triangle(verts, corners[f[0]], corners[f[2]], corners[f[3]], color);
+    }
+  };
+  const float body[3] = {0.95f, 0.75f, 0.1f}, dark[3] = {0.15f, 0.15f, 0.15f},
+              red[3] = {0.85f, 0.1f, 0.1f};
+  const double zc = robot.chassis_clearance_m + 0.5 * robot.chassis_height_m;
+  add_box(0, 0, zc, 0.5 * robot.chassis_length_m, 0.5 * robot.chassis_width_m,
+          0.5 * robot.chassis_height_m, body);
+  add_box(0.35 * robot.chassis_length_m, 0, zc + 0.5 * robot.chassis_height_m + 0.01,
+          0.1 * robot.chassis_length_m, 0.15 * robot.chassis_width_m, 0.01, red);
+  for (double side : {0.5, -0.5}) {
+    add_box(0, side * robot.track_m, robot.wheel_radius_m + zc + 0.02, robot.wheel_radius_m,
+            0.5 * robot.wheel_width_m, 0.02, dark);
+  }
+  glBindBuffer(GL_ARRAY_BUFFER, m.robot_vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(Vertex)),
+               verts.data(), GL_DYNAMIC_DRAW);
+
+  Aabb b = m.overview_box;  // with the robot in view wherever it is
+  const double reach_m = 0.6 * std::max(robot.chassis_length_m, robot.chassis_width_m) + 0.5;
+  b.add(std::max(m.field_box.lo[0], T[3] - reach_m), std::max(m.field_box.lo[1], T[7] - reach_m),
+        b.lo[2]);
+  b.add(std::min(m.field_box.hi[0], T[3] + reach_m), std::min(m.field_box.hi[1], T[7] + reach_m),
+        b.hi[2]);
+  const double span_x = b.hi[0] - b.lo[0], span_y = b.hi[1] - b.lo[1];
+  const double px_per_m = max_side_px / std::max(span_x, span_y);
+  const int w = std::max(16, static_cast<int>(std::lround(span_x * px_per_m)));
+  const int h = std::max(16, static_cast<int>(std::lround(span_y * px_per_m)));
+  const double z_lo = b.lo[2] - 1.0, z_hi = b.hi[2] + 3.0;
+  Mat4 M{};  // orthographic, image top = north (max y); higher z is nearer
+  M[0] = 2.0 / span_x;
+  M[3] = -1.0 - 2.0 * b.lo[0] / span_x;
+  M[5] = -2.0 / span_y;
+  M[7] = 1.0 + 2.0 * b.lo[1] / span_y;
+  M[10] = -2.0 / (z_hi - z_lo);
+  M[11] = 1.0 + 2.0 * z_lo / (z_hi - z_lo);
+  M[15] = 1.0;
+  const double origin[3] = {0.0, 0.0, 0.0};
+  m.draw(M, origin, 1.0, w, h, out, stats_, true, static_cast<GLsizei>(verts.size()));
+}
+
+}  // namespace cropnav::sim

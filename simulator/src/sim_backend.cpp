@@ -1,0 +1,260 @@
+// The `sim` backend plugin: procedural field on Bullet terrain, cameras rendered with EGL.
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "cropnav/core/plugin.hpp"
+#include "cropnav/simulator/field.hpp"
+#include "cropnav/simulator/physics.hpp"
+#include "cropnav/simulator/renderer.hpp"
+#include "cropnav/simulator/rng.hpp"
+#include "cropnav/simulator/terrain.hpp"
+#include "cropnav/simulator/world_params.hpp"
+
+namespace {
+
+using namespace cropnav;
+using namespace cropnav::sim;
+
+double approach(double current, double target, double max_step) {
+  return current + std::clamp(target - current, -max_step, max_step);
+}
+
+class SimBackend final : public Backend {
+ public:
+  ParamSpecs parameters() const override { return backend_parameter_specs(); }
+  ParamSpecs world_parameters() const override { return world_parameter_specs(); }
+
+  void configure(const ParamSet& p) override {
+    physics_options_.rate_hz = p.get_double("physics_rate_hz");
+    physics_options_.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
+    settle_time_s_ = p.get_double("settle_time_s");
+    velocity_feedback_ = p.get_bool("velocity_feedback");
+    egl_platform_ = p.get_string("egl_platform");
+    exposure_std_ = p.get_double("exposure_std");
+    image_noise_std_ = p.get_double("image_noise_std");
+    render_options_.near_clip_m = p.get_double("near_clip_m");
+    render_options_.far_clip_m = p.get_double("far_clip_m");
+    if (render_options_.near_clip_m >= render_options_.far_clip_m) {
+      throw std::invalid_argument("sim backend: near_clip_m must be below far_clip_m");
+    }
+  }
+
+  void start(const Robot& robot, const ParamSet& world, std::uint64_t seed) override {
+    stop();
+    // The old world reads the old terrain in place: drop it before replacing the terrain.
+    renderer_.reset();
+    physics_.reset();
+    stopped_ = false;
+    robot_ = &robot;
+    description_ = robot.describe();
+    field_ = std::make_unique<Field>(generate_field(field_config_from(world), seed));
+    ground_truth_ = field_->ground_truth();
+    terrain_ =
+        std::make_unique<Terrain>(generate_terrain(terrain_config_from(world), *field_, seed));
+    physics_options_.plants_collide = world.get_bool("plants.collide");
+
+    const StartConfig s = start_config_from(world);
+    if (s.row >= static_cast<int>(field_->rows.size())) {
+      throw std::invalid_argument("world: start.row " + std::to_string(s.row) +
+                                  " is not a row of a field with " +
+                                  std::to_string(field_->rows.size()) + " rows");
+    }
+    const FieldRow& row = field_->rows[s.row];
+    const double heading = std::atan(field_->shape_slope(0.0));
+    Pose2 start;
+    start.x_m =
+        row.x_m.front() - s.distance_m * std::cos(heading) - s.lateral_offset_m * std::sin(heading);
+    start.y_m =
+        row.y_m.front() - s.distance_m * std::sin(heading) + s.lateral_offset_m * std::cos(heading);
+    start.yaw_rad = heading + s.yaw_deg * M_PI / 180.0;
+    if (!terrain_->contains(start.x_m, start.y_m, 1.0)) {
+      throw std::invalid_argument(
+          "world: start.distance_m and start.lateral_offset_m put the robot outside the terrain "
+          "(raise field.headland_m or terrain.margin_m)");
+    }
+    physics_ =
+        std::make_unique<PhysicsWorld>(*terrain_, *field_, description_, start, physics_options_);
+    // Let the robot come to rest on its wheels before the clock starts.
+    physics_->set_wheel_speeds(WheelCommand{});
+    const long settle_steps = std::lround(settle_time_s_ * physics_options_.rate_hz);
+    for (long k = 0; k < settle_steps; ++k) physics_->step();
+    steps_ = 0;
+    time_s_ = 0.0;
+    target_ = current_ = VelocityCommand{};
+    integral_v_ = integral_w_ = 0.0;
+    frame_step_[0] = frame_step_[1] = -1;
+    image_rng_ = std::make_unique<Rng>(stream_seed(seed, "image"));
+
+    render_options_.light = light_config_from(world);
+    if (!egl_) egl_ = std::make_unique<EglContext>(egl_platform_);
+    renderer_ = std::make_unique<Renderer>(*egl_, *field_, *terrain_, render_options_);
+    why_.clear();
+  }
+
+  double now_s() const override { return time_s_; }
+
+  bool grab(CameraId camera, ImageView& frame) override {
+    if (!renderer_ || stopped_) return false;
+    const int k = camera == CameraId::kFront ? 0 : 1;
+    try {
+      if (frame_step_[k] != steps_) {
+        double T[16];
+        physics_->robot_transform(T);
+        const double gain =
+            exposure_std_ > 0.0 ? std::exp(exposure_std_ * image_rng_->normal()) : 1.0;
+        renderer_->render_camera(description_.camera(camera), T, gain, frames_[k]);
+        if (image_noise_std_ > 0.0) add_noise(frames_[k]);
+        frame_step_[k] = steps_;
+      }
+      // A step shorter than a physics step leaves the picture as it is, not its time.
+      frames_[k].stamp_s = time_s_;
+    } catch (const std::exception& e) {
+      why_ = std::string("rendering failed: ") + e.what();
+      return false;
+    }
+    frame = frames_[k].view();
+    return true;
+  }
+
+  void command(const VelocityCommand& command) override {
+    // A non-finite command would poison the physics: treat it as "stop".
+    if (std::isfinite(command.v_mps) && std::isfinite(command.omega_radps)) {
+      target_ = command;
+    } else {
+      target_ = VelocityCommand{};
+    }
+  }
+
+  bool step(double dt_s) override {
+    if (!physics_ || stopped_) return false;
+    if (!(dt_s >= 0.0)) {
+      why_ = "step(): negative or NaN dt";
+      return false;
+    }
+    time_s_ += dt_s;
+    // Whole physics steps up to the requested time, counted as integers so the clock never
+    // drifts.
+    const long target_steps =
+        static_cast<long>(std::floor(time_s_ * physics_options_.rate_hz + 1e-6));
+    const double h = physics_->step_s();
+    while (steps_ < target_steps) {
+      // The wheel-speed controller: body command ramped within the acceleration limits, then
+      // the robot's own mixing, then the motors (torque-limited hinge motors).
+      current_.v_mps = approach(current_.v_mps, target_.v_mps, description_.max_accel_mps2 * h);
+      current_.omega_radps = approach(current_.omega_radps, target_.omega_radps,
+                                      description_.max_yaw_accel_radps2 * h);
+      VelocityCommand wheel_command = current_;
+      if (velocity_feedback_) {
+        // PI on the body velocity: skid-steer slip and soil make the open-loop response
+        // weaker than the mixing assumes (Clearpath's own controller corrects the Husky the
+        // same way).
+        double v_mps = 0.0, omega_radps = 0.0;
+        physics_->robot_velocity(v_mps, omega_radps);
+        const double e_v = current_.v_mps - v_mps, e_w = current_.omega_radps - omega_radps;
+        integral_v_ = std::clamp(integral_v_ + e_v * h, -kMaxIntegralV, kMaxIntegralV);
+        integral_w_ = std::clamp(integral_w_ + e_w * h, -kMaxIntegralW, kMaxIntegralW);
+        wheel_command.v_mps += kKpV * e_v + kKiV * integral_v_;
+        wheel_command.omega_radps += kKpW * e_w + kKiW * integral_w_;
+      }
+      physics_->set_wheel_speeds(robot_->mix(wheel_command));
+      physics_->step();
+      ++steps_;
+    }
+    const Pose3 p = physics_->robot_pose();
+    if (!terrain_->contains(p.x_m, p.y_m, 0.5)) {
+      why_ = "the robot left the terrain at (" + std::to_string(p.x_m) + ", " +
+             std::to_string(p.y_m) + ") m";
+      return false;
+    }
+    if (std::fabs(p.roll_rad) > 1.0 || std::fabs(p.pitch_rad) > 1.0) {
+      why_ = "the robot tipped over";
+      return false;
+    }
+    return true;
+  }
+
+  std::string why() const override { return why_; }
+
+  void stop() override {
+    target_ = current_ = VelocityCommand{};
+    integral_v_ = integral_w_ = 0.0;
+    if (physics_) physics_->set_wheel_speeds(WheelCommand{});
+    stopped_ = true;
+    if (why_.empty()) why_ = "stopped";
+  }
+
+  const GroundTruth* ground_truth() const override { return field_ ? &ground_truth_ : nullptr; }
+
+  bool true_pose(Pose3& pose) const override {
+    if (!physics_) return false;
+    pose = physics_->robot_pose();
+    return true;
+  }
+
+  bool render_overview(int max_side_px, ImageView& image) override {
+    if (!renderer_) return false;
+    try {
+      double T[16];
+      physics_->robot_transform(T);
+      renderer_->render_topdown(description_, T, std::max(64, max_side_px), overview_);
+    } catch (const std::exception& e) {
+      why_ = std::string("rendering failed: ") + e.what();
+      return false;
+    }
+    overview_.stamp_s = time_s_;
+    image = overview_.view();
+    return true;
+  }
+
+ private:
+  void add_noise(Image& img) {
+    // Approximately Gaussian (sum of four uniforms), from the backend's seeded stream.
+    Rng rng(image_rng_->next());
+    const double scale = image_noise_std_ * std::sqrt(3.0);
+    for (std::uint8_t& px : img.pixels) {
+      const std::uint64_t r = rng.next();
+      const double u =
+          ((r & 0xFFFF) + ((r >> 16) & 0xFFFF) + ((r >> 32) & 0xFFFF) + (r >> 48)) / 65535.0 - 2.0;
+      px = static_cast<std::uint8_t>(std::clamp(px + scale * u + 0.5, 0.0, 255.0));
+    }
+  }
+
+  // Gains of the body-velocity PI (per unit error: m/s per m/s, rad/s per rad/s, and per
+  // second for the integral terms); integral limits in m and rad.
+  static constexpr double kKpV = 0.3, kKiV = 2.0, kMaxIntegralV = 0.3;
+  static constexpr double kKpW = 0.5, kKiW = 4.0, kMaxIntegralW = 0.5;
+
+  PhysicsOptions physics_options_;
+  bool velocity_feedback_ = true;
+  double integral_v_ = 0.0, integral_w_ = 0.0;
+  RenderOptions render_options_;
+  double settle_time_s_ = 0.5;
+  std::string egl_platform_ = "auto";
+  double exposure_std_ = 0.0;
+  double image_noise_std_ = 0.0;
+
+  const Robot* robot_ = nullptr;
+  RobotDescription description_;
+  std::unique_ptr<Field> field_;
+  GroundTruth ground_truth_;
+  std::unique_ptr<Terrain> terrain_;
+  std::unique_ptr<PhysicsWorld> physics_;
+  std::unique_ptr<EglContext> egl_;
+  std::unique_ptr<Renderer> renderer_;
+  std::unique_ptr<Rng> image_rng_;
+  long steps_ = 0;
+  double time_s_ = 0.0;
+  VelocityCommand target_, current_;
+  Image frames_[2], overview_;
+  long frame_step_[2] = {-1, -1};
+  std::string why_;
+  bool stopped_ = true;
+};
+
+}  // namespace
+
+CROPNAV_EXPORT_PLUGIN(backend, "sim", SimBackend,
+                      "simulator: procedural crop field, Bullet terrain, EGL-rendered cameras")

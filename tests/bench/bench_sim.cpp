@@ -1,0 +1,132 @@
+// Simulator benchmarks: real-time factor of driving along a row with both cameras rendered
+// at 20 Hz (640x480), and the render time of one frame for a 4-row and a 32-row field (which
+// must not grow with the field, thanks to frustum culling).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+
+#include "cropnav/core/config.hpp"
+#include "cropnav/core/host.hpp"
+#include "cropnav/simulator/field.hpp"
+#include "cropnav/simulator/renderer.hpp"
+#include "cropnav/simulator/terrain.hpp"
+
+using namespace cropnav;
+
+namespace {
+
+std::vector<Override> sets(const std::vector<std::string>& text) {
+  std::vector<Override> out;
+  for (const auto& t : text) out.push_back(parse_override(t));
+  return out;
+}
+
+// One 50 ms control tick: physics, then the front and the back camera.
+void BM_SimDriveRowBothCameras(benchmark::State& state) {
+  PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
+  auto robot = host.create_robot("husky");
+  robot->configure(defaults_of(robot->parameters()));
+  auto backend = host.create_backend("sim");
+  backend->configure(defaults_of(backend->parameters()));
+  const bool rough = state.range(0) != 0;
+  const ParamSet world =
+      params_from_overrides(backend->world_parameters(),
+                            sets({"field.rows=8", "field.row_length_m=20",
+                                  std::string("terrain.amplitude_m=") + (rough ? "0.03" : "0")}),
+                            "world");
+  backend->start(*robot, world, 1);
+  const double dt_s = 0.05;
+  double sim_s = 0.0;
+  for (auto _ : state) {
+    if (backend->now_s() > 30.0) {  // 15 m driven: start over (outside the timing)
+      state.PauseTiming();
+      backend->start(*robot, world, 1);
+      state.ResumeTiming();
+    }
+    backend->command(VelocityCommand{0.5, 0.0});
+    if (!backend->step(dt_s)) state.SkipWithError(backend->why().c_str());
+    ImageView front, back;
+    backend->grab(CameraId::kFront, front);
+    backend->grab(CameraId::kBack, back);
+    benchmark::DoNotOptimize(front.data[front.width * 3 * (front.height / 2)]);
+    benchmark::DoNotOptimize(back.data[0]);
+    sim_s += dt_s;
+  }
+  state.counters["realtime_factor"] = benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
+  backend.reset();
+}
+BENCHMARK(BM_SimDriveRowBothCameras)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("rough")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Physics only: one 50 ms tick (12 steps at 240 Hz) without rendering.
+void BM_SimPhysicsTick(benchmark::State& state) {
+  PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
+  auto robot = host.create_robot(state.range(0) == 0 ? "husky" : "bonnbot");
+  robot->configure(defaults_of(robot->parameters()));
+  auto backend = host.create_backend("sim");
+  backend->configure(defaults_of(backend->parameters()));
+  const std::string amplitude_m = state.range(1) != 0 ? "0.03" : "0";
+  const ParamSet world =
+      params_from_overrides(backend->world_parameters(),
+                            sets({"field.rows=4", "terrain.amplitude_m=" + amplitude_m}), "world");
+  backend->start(*robot, world, 1);
+  double sim_s = 0.0;
+  for (auto _ : state) {
+    if (backend->now_s() > 30.0) {
+      state.PauseTiming();
+      backend->start(*robot, world, 1);
+      state.ResumeTiming();
+    }
+    backend->command(VelocityCommand{0.5, 0.0});
+    if (!backend->step(0.05)) state.SkipWithError(backend->why().c_str());
+    sim_s += 0.05;
+  }
+  state.counters["realtime_factor"] = benchmark::Counter(sim_s, benchmark::Counter::kIsRate);
+  backend.reset();
+}
+BENCHMARK(BM_SimPhysicsTick)
+    ->Args({0, 0})
+    ->Args({0, 1})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->ArgNames({"bonnbot", "rough"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// One 640x480 frame from the front camera in the middle of the field's middle row.
+void BM_RenderFrame(benchmark::State& state) {
+  sim::FieldConfig config;
+  config.rows = static_cast<int>(state.range(0));
+  config.row_length_m = 20.0;
+  const sim::Field field = sim::generate_field(config, 1);
+  const sim::Terrain terrain = sim::generate_terrain(sim::TerrainConfig{}, field, 1);
+  static std::unique_ptr<sim::EglContext> context = std::make_unique<sim::EglContext>("auto");
+  sim::Renderer renderer(*context, field, terrain, sim::RenderOptions{});
+  CameraSetup camera;
+  camera.intrinsics = CameraIntrinsics::from_hfov(640, 480, 70.0 * M_PI / 180.0);
+  const double y = field.rows[field.rows.size() / 2].lateral_m;
+  const double T[16] = {1, 0, 0, 10.0, 0, 1, 0, y, 0, 0, 1, 0, 0, 0, 0, 1};
+  Image image;
+  for (auto _ : state) {
+    renderer.render_camera(camera, T, 1.0, image);
+    benchmark::DoNotOptimize(image.pixels.data());
+  }
+  state.counters["chunks_drawn"] = renderer.last_stats().chunks_drawn;
+  state.counters["chunks_total"] = renderer.last_stats().chunks_total;
+  state.counters["plants"] = static_cast<double>(field.plants.size());
+}
+BENCHMARK(BM_RenderFrame)
+    ->Arg(4)
+    ->Arg(32)
+    ->ArgName("rows")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,18 @@
+# Simulator tests: field generator and terrain (library level), the sim backend through its
+# plugin interface (determinism, terrain, drive), rendering against the camera model, and the
+# `cropnav render` command.
+cropnav_add_test(test_sim_field SOURCES test_field.cpp test_terrain.cpp LIBS cropnav_sim)
+cropnav_add_test(test_sim_backend SOURCES test_sim_backend.cpp)
+cropnav_add_test(test_sim_render SOURCES test_render.cpp LIBS cropnav_sim)
+foreach(t test_sim_backend test_sim_render)
+  add_dependencies(${t} cropnav_backend_sim cropnav_robot_husky cropnav_robot_bonnbot)
+endforeach()
+
+# The render command loads a whole scenario, so it needs the pipeline's plugins too.
+cropnav_add_test(test_sim_render_cli SOURCES test_render_cli.cpp LIBS ${OpenCV_LIBS})
+add_dependencies(test_sim_render_cli cropnav cropnav_backend_sim cropnav_robot_husky)
+foreach(plugin cropnav_detector_exg cropnav_controller_ibvs)
+  if(TARGET ${plugin})
+    add_dependencies(test_sim_render_cli ${plugin})
+  endif()
+endforeach()
