@@ -33,7 +33,7 @@ add_compile_options(-Wall -Wextra)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options filesystem)
 find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(Threads REQUIRED)
 
 # Builds one plugin library libcropnav_<kind>_<name>.so into build/lib/cropnav with hidden

@@ -14,14 +14,15 @@ target_compile_definitions(cropnav_test_main PUBLIC
   CROPNAV_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
 
 # cropnav_add_test(NAME SOURCES... [LIBS ...]): a Catch2 executable whose test cases CTest
-# discovers one by one.
+# discovers one by one. Tests see only the build tree's plugins, and Mesa's software renderer
+# uses one thread (CTest runs tests in parallel on few cores; more threads only contend).
 function(cropnav_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE cropnav_test_main cropnav::core ${ARG_LIBS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   catch_discover_tests(${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
-                       PROPERTIES ENVIRONMENT "CROPNAV_PLUGIN_PATH=")
+                       PROPERTIES ENVIRONMENT "CROPNAV_PLUGIN_PATH=;LP_NUM_THREADS=1")
 endfunction()
 
 set(CROPNAV_TEST_DIRS "plugins;unit/core;unit/detectors;unit/simulator;unit/plugins;unit/robots;integration;bench"

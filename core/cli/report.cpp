@@ -75,22 +75,32 @@ std::string image_tag(const fs::path& png, const std::string& caption) {
          "</figcaption></figure>\n";
 }
 
-// CSV -> HTML table (the first line is the header). Quoted fields are kept as they are.
+// CSV -> HTML table (the first line is the header; "" inside quotes is a literal quote).
 std::string csv_table(const fs::path& csv, size_t max_rows = 2000) {
   std::ifstream in(csv.string());
   std::string line, html = "<div class=\"scroll\"><table>\n";
-  size_t row = 0;
-  while (std::getline(in, line) && row <= max_rows) {
+  size_t row = 0, skipped = 0;
+  while (std::getline(in, line)) {
+    if (row > max_rows) {
+      ++skipped;
+      continue;
+    }
     std::vector<std::string> fields;
     std::string field;
     bool quoted = false;
-    for (char c : line) {
-      if (c == '"')
+    for (size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (c == '"' && quoted && i + 1 < line.size() && line[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
         quoted = !quoted;
-      else if (c == ',' && !quoted)
-        fields.push_back(field), field.clear();
-      else
+      } else if (c == ',' && !quoted) {
+        fields.push_back(field);
+        field.clear();
+      } else {
         field += c;
+      }
     }
     fields.push_back(field);
     html += "<tr>";
@@ -100,7 +110,12 @@ std::string csv_table(const fs::path& csv, size_t max_rows = 2000) {
     html += "</tr>\n";
     ++row;
   }
-  return html + "</table></div>\n";
+  html += "</table></div>\n";
+  if (skipped > 0) {
+    html += "<p>… " + std::to_string(skipped) + " more rows: see " +
+            html_escape(csv.filename().string()) + ".</p>\n";
+  }
+  return html;
 }
 
 struct PaperRow {

@@ -18,6 +18,8 @@ namespace {
 const char* kStateColour[] = {"#e69f00", "#0072b2", "#d55e00", "#666666"};
 const char* kStateShade[] = {"#fbe9c4", "#d6e6f2", "#f6d8c6", "#e6e6e6"};
 const char* kStateName[] = {"enter row", "follow row", "exit row", "done"};
+static_assert(static_cast<int>(NavState::kDone) == 3, "one colour per navigation state");
+int state_index(NavState state) { return std::clamp(static_cast<int>(state), 0, 3); }
 
 bool has_pose(const TrajectorySample& s) { return std::isfinite(s.x_m) && std::isfinite(s.y_m); }
 
@@ -29,7 +31,7 @@ struct Segment {
 std::vector<Segment> state_segments(const RunRecord& record) {
   std::vector<Segment> segments;
   for (const auto& s : record.samples) {
-    const int state = static_cast<int>(s.state);
+    const int state = state_index(s.state);
     if (segments.empty() || segments.back().state != state) {
       if (!segments.empty()) segments.back().t1_s = s.t_s;
       segments.push_back({s.t_s, s.t_s, state});
@@ -89,17 +91,17 @@ std::string trajectory_script(const std::string& png, const RunRecord& record,
       ++missed;
     }
   }
-  gp << "0 0\nEOD\n$WEEDS << EOD\n";
+  gp << "EOD\n$WEEDS << EOD\n";
   int weeds = 0;
   for (const auto& p : truth.plants) {
     if (p.row < 0) gp << p.x_m << " " << p.y_m << "\n", ++weeds;
   }
-  gp << "0 0\nEOD\n$PATH << EOD\n";
+  gp << "EOD\n$PATH << EOD\n";
   // Thin the path to at most ~20000 points: the picture can not show more.
   const size_t stride = std::max<size_t>(1, record.samples.size() / 20000);
   for (size_t i = 0; i < record.samples.size(); i += stride) {
     const auto& s = record.samples[i];
-    if (has_pose(s)) gp << s.x_m << " " << s.y_m << " " << 11 + static_cast<int>(s.state) << "\n";
+    if (has_pose(s)) gp << s.x_m << " " << s.y_m << " " << 11 + state_index(s.state) << "\n";
   }
   gp << "EOD\n";
   // Row changes: every entry into enter_row after the first is a shift to the next row.
@@ -116,11 +118,10 @@ std::string trajectory_script(const std::string& png, const RunRecord& record,
   }
   gp << "plot $ROWS with lines lc rgb '#bbbbbb' lw 1 title 'row centre lines', "
      << "$COVERED with points pt 7 ps 0.35 lc rgb '#2ca02c' title 'crops (covered)', "
-     << "$MISSED every ::0::" << std::max(0, missed - 1)
+     << (missed > 0 ? "$MISSED" : "NaN")
      << " with points pt 2 ps 0.8 lc rgb '#d62728' title 'crops (missed: " << missed << ")'";
   if (weeds > 0) {
-    gp << ", $WEEDS every ::0::" << weeds - 1
-       << " with points pt 7 ps 0.25 lc rgb '#9a9a3a' title 'weeds'";
+    gp << ", $WEEDS with points pt 7 ps 0.25 lc rgb '#9a9a3a' title 'weeds'";
   }
   gp << ", $PATH using 1:2:3 with lines lc variable notitle";
   for (int s = 0; s < 4; ++s) {

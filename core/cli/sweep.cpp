@@ -19,12 +19,17 @@
 
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/filesystem.hpp>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -150,11 +155,12 @@ SweepSpec load_sweep(const std::string& file) {
   if (root["seeds"]) {
     spec.seeds.clear();
     for (const auto& v : read_values(file, root["seeds"], "seeds")) {
-      try {
-        spec.seeds.push_back(std::stoll(v));
-      } catch (const std::exception&) {
-        sweep_fail(file, root["seeds"], "seeds", "expected integers, found '" + v + "'");
+      std::int64_t seed = 0;
+      const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), seed);
+      if (ec != std::errc() || end != v.data() + v.size() || seed < 0) {
+        sweep_fail(file, root["seeds"], "seeds", "expected integers >= 0, found '" + v + "'");
       }
+      spec.seeds.push_back(seed);
     }
   }
   if (root["run_time_limit_s"]) {
@@ -196,7 +202,11 @@ SweepSpec load_sweep(const std::string& file) {
     if (!range.IsSequence() || range.size() != 2) {
       sweep_fail(file, range, "paper_range", "expected [low, high]");
     }
-    spec.paper_range = {range[0].as<double>(), range[1].as<double>()};
+    try {
+      spec.paper_range = {range[0].as<double>(), range[1].as<double>()};
+    } catch (const YAML::Exception&) {
+      sweep_fail(file, range, "paper_range", "expected two numbers [low, high]");
+    }
   }
   if (root["x_label"]) spec.x_label = root["x_label"].Scalar();
   const bool scenario_axis = std::any_of(spec.axes.begin(), spec.axes.end(),
@@ -262,7 +272,12 @@ struct Running {
 
 pid_t launch(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
   const pid_t pid = ::fork();
-  if (pid != 0) return pid;
+  if (pid != 0) {
+    // Both sides set the group (the shell idiom), so a kill(-pid) right after fork() can not
+    // miss a child that has not run setpgid yet.
+    if (pid > 0) ::setpgid(pid, pid);
+    return pid;
+  }
   // Child: own process group (so a time-out kills the whole run), output to the run's log.
   ::setpgid(0, 0);
   FILE* out = std::freopen(log.c_str(), "w", stdout);
@@ -274,6 +289,21 @@ pid_t launch(const std::string& exe, const std::vector<std::string>& args, const
   ::execv(exe.c_str(), argv.data());
   std::perror("execv");
   ::_exit(127);
+}
+
+// Kills a run and everything it started; falls back to the pid if its group is not there.
+void kill_run(pid_t pid) {
+  if (::kill(-pid, SIGKILL) != 0) ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+}
+
+// The exit code a finished run left, or nullopt when the file is missing or unreadable (an
+// interrupted sweep): such a run counts as not done and runs again.
+std::optional<int> read_exit_code(const fs::path& file) {
+  std::ifstream in(file.string());
+  int code = 0;
+  if (!(in >> code)) return std::nullopt;
+  return code;
 }
 
 void write_text(const std::string& path, const std::string& text) {
@@ -336,14 +366,66 @@ struct RunResult {
   std::map<std::string, std::string> metrics;
 };
 
-// The label of a run's group: every swept value except the seed.
-std::string group_label(const RunSpec& run) {
-  std::string label;
-  for (const auto& [key, value] : run.axis_values) {
-    const std::string shown = key == "scenario" ? fs::path(value).stem().string() : value;
-    label += (label.empty() ? "" : " ") + shown;
+// A group is one combination of the swept values (everything but the seed).
+struct Group {
+  std::vector<std::string> values;  // in axis_values order
+  std::string label;                // for tables and plots
+  std::vector<const RunResult*> runs;
+  int failed = 0, completed = 0;
+  std::map<std::string, double> mean;  // kAggregated key -> mean over the runs that have it
+};
+
+std::string shown_value(const std::string& key, const std::string& value) {
+  return key == "scenario" ? fs::path(value).stem().string() : value;
+}
+
+std::vector<Group> group_runs(const std::vector<RunResult>& results) {
+  std::vector<Group> groups;
+  std::map<std::vector<std::string>, size_t> index;
+  for (const auto& r : results) {
+    std::vector<std::string> values;
+    for (const auto& kv : r.run->axis_values) values.push_back(kv.second);
+    auto [it, fresh] = index.emplace(values, groups.size());
+    if (fresh) {
+      Group g;
+      g.values = values;
+      for (const auto& [key, value] : r.run->axis_values) {
+        g.label += (g.label.empty() ? "" : " ") + shown_value(key, value);
+      }
+      if (g.label.empty()) g.label = "all";
+      groups.push_back(g);
+    }
+    groups[it->second].runs.push_back(&r);
   }
-  return label.empty() ? "all" : label;
+  for (auto& g : groups) {
+    std::map<std::string, std::pair<double, int>> sums;
+    for (const RunResult* r : g.runs) {
+      if (r->exit_code != 0) ++g.failed;
+      auto c = r->metrics.find("completed");
+      if (c != r->metrics.end() && c->second == "true") ++g.completed;
+      for (const auto& key : kAggregated) {
+        double value = 0;
+        auto it = r->metrics.find(key);
+        if (it != r->metrics.end() && is_number(it->second, value)) {
+          sums[key].first += value;
+          sums[key].second += 1;
+        } else if (key == "visited_pct") {
+          sums[key].second += 1;  // a run that produced no metrics visited no rows
+        }
+      }
+    }
+    for (const auto& [key, sum] : sums) {
+      if (sum.second > 0) g.mean[key] = sum.first / sum.second;
+    }
+  }
+  return groups;
+}
+
+// gnuplot reads the data blocks below with whitespace separators: keep labels one word.
+std::string plot_word(const std::string& text) {
+  std::string word;
+  for (char c : text) word += (std::isspace(static_cast<unsigned char>(c)) || c == '"') ? '_' : c;
+  return word.empty() ? "-" : word;
 }
 
 void write_sweep_outputs(const SweepSpec& spec, const std::vector<RunSpec>& runs,
@@ -353,8 +435,7 @@ void write_sweep_outputs(const SweepSpec& spec, const std::vector<RunSpec>& runs
     RunResult r;
     r.run = &run;
     const fs::path dir(run.dir);
-    if (fs::exists(dir / "exit_code"))
-      r.exit_code = std::stoi(read_text((dir / "exit_code").string()));
+    r.exit_code = read_exit_code(dir / "exit_code").value_or(-1);
     std::string error;
     if (fs::exists(dir / "metrics.json") &&
         !read_flat_json_file((dir / "metrics.json").string(), r.metrics, error)) {
@@ -362,12 +443,12 @@ void write_sweep_outputs(const SweepSpec& spec, const std::vector<RunSpec>& runs
     }
     results.push_back(r);
   }
-
-  // summary.csv: one row per run.
-  std::ofstream summary((fs::path(out_dir) / "summary.csv").string());
   std::vector<std::string> axis_keys;
   for (const auto& axis : spec.axes)
     axis_keys.insert(axis_keys.end(), axis.keys.begin(), axis.keys.end());
+
+  // summary.csv: one row per run.
+  std::ofstream summary((fs::path(out_dir) / "summary.csv").string());
   summary << "run";
   for (const auto& key : axis_keys) summary << "," << csv_field(key);
   summary << ",seed";
@@ -386,47 +467,21 @@ void write_sweep_outputs(const SweepSpec& spec, const std::vector<RunSpec>& runs
   summary.close();
 
   // aggregate.csv: mean over seeds per group, in grid order.
-  std::vector<std::string> groups;
-  std::map<std::string, std::vector<const RunResult*>> by_group;
-  for (const auto& r : results) {
-    const std::string label = group_label(*r.run);
-    if (!by_group.count(label)) groups.push_back(label);
-    by_group[label].push_back(&r);
-  }
-  const fs::path aggregate_path = fs::path(out_dir) / "aggregate.csv";
-  std::ofstream aggregate(aggregate_path.string());
+  const std::vector<Group> groups = group_runs(results);
+  std::ofstream aggregate((fs::path(out_dir) / "aggregate.csv").string());
   aggregate << "group";
   for (const auto& key : axis_keys) aggregate << "," << csv_field(key);
   aggregate << ",runs,failed,completed_pct";
   for (const auto& key : kAggregated) aggregate << "," << key;
   aggregate << "\n";
-  for (const auto& label : groups) {
-    const auto& members = by_group[label];
-    int failed = 0, completed = 0;
-    std::map<std::string, std::pair<double, int>> sums;
-    for (const RunResult* r : members) {
-      if (r->exit_code != 0) ++failed;
-      auto c = r->metrics.find("completed");
-      if (c != r->metrics.end() && c->second == "true") ++completed;
-      for (const auto& key : kAggregated) {
-        double value = 0;
-        auto it = r->metrics.find(key);
-        if (it != r->metrics.end() && is_number(it->second, value)) {
-          sums[key].first += value;
-          sums[key].second += 1;
-        } else if (key == "visited_pct") {
-          sums[key].second += 1;  // a run that produced nothing visited no rows
-        }
-      }
-    }
-    aggregate << csv_field(label);
-    for (const auto& [key, value] : members.front()->run->axis_values)
-      aggregate << "," << csv_field(value);
-    aggregate << "," << members.size() << "," << failed << ","
-              << format_number(100.0 * completed / members.size());
+  for (const auto& g : groups) {
+    aggregate << csv_field(g.label);
+    for (const auto& value : g.values) aggregate << "," << csv_field(value);
+    aggregate << "," << g.runs.size() << "," << g.failed << ","
+              << format_number(100.0 * g.completed / g.runs.size());
     for (const auto& key : kAggregated) {
-      const auto& [sum, n] = sums[key];
-      aggregate << "," << (n ? format_number(sum / n) : "");
+      auto it = g.mean.find(key);
+      aggregate << "," << (it == g.mean.end() ? "" : format_number(it->second));
     }
     aggregate << "\n";
   }
@@ -443,15 +498,11 @@ void write_sweep_outputs(const SweepSpec& spec, const std::vector<RunSpec>& runs
       x_axis = static_cast<int>(a);
     }
   }
-  // Column numbers in aggregate.csv (1-based for gnuplot).
-  std::map<std::string, int> column;
-  // group, the axis keys, runs, failed, completed_pct, then the aggregated metrics.
-  const int first_metric_column = 2 + static_cast<int>(axis_keys.size()) + 3;
-  for (size_t i = 0; i < kAggregated.size(); ++i) {
-    column[kAggregated[i]] = first_metric_column + static_cast<int>(i);
+  // Index into a group's values of each axis's first key.
+  std::vector<size_t> axis_first_value;
+  for (size_t a = 0, k = 0; a < spec.axes.size(); k += spec.axes[a].keys.size(), ++a) {
+    axis_first_value.push_back(k);
   }
-  int axis_column = 2;
-  for (int a = 0; a < x_axis; ++a) axis_column += static_cast<int>(spec.axes[a].keys.size());
   const std::vector<std::pair<std::string, std::string>> plots = {
       {"visited_pct", "rows visited (%)"}, {"mean_dist_cm", "mean distance to the row (cm)"}};
   for (const auto& [key, label] : plots) {
@@ -459,13 +510,13 @@ void write_sweep_outputs(const SweepSpec& spec, const std::vector<RunSpec>& runs
     const std::string png = (fs::path(out_dir) / (key + ".png")).string();
     gp << "set terminal pngcairo size 900,540 font 'DejaVu Sans,11'\n"
        << "set output " << gnuplot_quote(png) << "\n"
-       << "set datafile separator ','\nset key outside right top\nset grid\n"
-       << "set title " << gnuplot_quote(fs::path(spec.file).stem().string() + ": " + label) << "\n"
-       << "set ylabel " << gnuplot_quote(label) << "\n";
+       << "set key outside right top noenhanced\nset grid\n"
+       << "set title " << gnuplot_quote(fs::path(spec.file).stem().string() + ": " + label)
+       << " noenhanced\nset ylabel " << gnuplot_quote(label) << "\n";
     if (key == "visited_pct") gp << "set yrange [0:105]\n";
     if (x_axis >= 0) {
       const std::string x_label = spec.x_label.empty() ? spec.axes[x_axis].keys[0] : spec.x_label;
-      gp << "set xlabel " << gnuplot_quote(x_label) << "\n";
+      gp << "set xlabel " << gnuplot_quote(x_label) << " noenhanced\n";
       if (spec.paper_range.size() == 2) {
         gp << "set object 1 rect from " << spec.paper_range[0] << ", graph 0 to "
            << spec.paper_range[1]
@@ -473,46 +524,50 @@ void write_sweep_outputs(const SweepSpec& spec, const std::vector<RunSpec>& runs
            << "set label 1 'paper: 100 % rows' at " << spec.paper_range[0]
            << ", graph 0.95 offset 0.5,0\n";
       }
-      // One data block per series: rows of aggregate.csv whose other axes match.
-      std::map<std::string, std::vector<std::string>> series;
+      // One series per combination of the other axes: lines of "x mean".
       std::vector<std::string> series_order;
-      std::ifstream in(aggregate_path.string());
-      std::string line;
-      std::getline(in, line);
-      for (const auto& label_g : groups) {
-        std::getline(in, line);
-        const RunSpec& run = *by_group[label_g].front()->run;
+      std::map<std::string, std::vector<std::string>> series;
+      for (const auto& g : groups) {
         std::string name;
-        size_t k = 0;
         for (size_t a = 0; a < spec.axes.size(); ++a) {
-          for (size_t j = 0; j < spec.axes[a].keys.size(); ++j, ++k) {
-            if (static_cast<int>(a) == x_axis || j > 0) continue;
-            const auto& [kk, vv] = run.axis_values[k];
-            name += (name.empty() ? "" : " ") + (kk == "scenario"
-                                                     ? fs::path(vv).stem().string()
-                                                     : kk.substr(kk.rfind('.') + 1) + "=" + vv);
+          if (static_cast<int>(a) == x_axis) continue;
+          const std::string& k = spec.axes[a].keys[0];
+          const std::string& v = g.values[axis_first_value[a]];
+          // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "x" + std::string.
+          if (!name.empty()) name += ' ';
+          if (k == "scenario") {
+            name += shown_value(k, v);
+          } else {
+            name.append(k.substr(k.rfind('.') + 1)).append("=").append(v);
           }
         }
         if (name.empty()) name = key;
         if (!series.count(name)) series_order.push_back(name);
-        series[name].push_back(line);
+        auto it = g.mean.find(key);
+        series[name].push_back(g.values[axis_first_value[x_axis]] + " " +
+                               (it == g.mean.end() ? "NaN" : format_number(it->second)));
       }
-      for (size_t s = 0; s < series_order.size(); ++s) {
-        gp << "$S" << s << " << EOD\n";
-        for (const auto& row : series[series_order[s]]) gp << row << "\n";
+      for (size_t i = 0; i < series_order.size(); ++i) {
+        gp << "$S" << i << " << EOD\n";
+        for (const auto& line : series[series_order[i]]) gp << line << "\n";
         gp << "EOD\n";
       }
       gp << "plot ";
-      for (size_t s = 0; s < series_order.size(); ++s) {
-        gp << (s ? ", " : "") << "$S" << s << " using " << axis_column << ":" << column[key]
-           << " with linespoints lw 2 pt 7 title " << gnuplot_quote(series_order[s]);
+      for (size_t i = 0; i < series_order.size(); ++i) {
+        gp << (i ? ", " : "") << "$S" << i << " using 1:2 with linespoints lw 2 pt 7 title "
+           << gnuplot_quote(series_order[i]);
       }
       gp << "\n";
     } else {
-      gp << "set style data histograms\nset style fill solid 0.8 border -1\n"
+      gp << "$BARS << EOD\n";
+      for (const auto& g : groups) {
+        auto it = g.mean.find(key);
+        gp << plot_word(g.label) << " " << (it == g.mean.end() ? "NaN" : format_number(it->second))
+           << "\n";
+      }
+      gp << "EOD\nset style data histograms\nset style fill solid 0.8 border -1\n"
          << "set xtics rotate by -35 left noenhanced\nset boxwidth 0.8\n"
-         << "plot " << gnuplot_quote(aggregate_path.string()) << " using " << column[key]
-         << ":xtic(1) skip 1 notitle\n";
+         << "plot $BARS using 2:xtic(1) notitle\n";
     }
     std::string error;
     if (!run_gnuplot(gp.str(), error)) std::cerr << "cropnav sweep: warning: " << error << "\n";
@@ -549,9 +604,10 @@ int sweep_command(const std::vector<std::string>& args) {
     for (const auto& run : runs) {
       const std::string command = describe_run(run_arguments(spec, run));
       const fs::path dir(run.dir);
-      if (fs::exists(dir / "exit_code") && read_text((dir / "command.txt").string()) == command) {
+      const std::optional<int> code = read_exit_code(dir / "exit_code");
+      if (code && read_text((dir / "command.txt").string()) == command) {
         ++done;
-        if (std::stoi(read_text((dir / "exit_code").string())) != 0) ++failed;
+        if (*code != 0) ++failed;
         continue;
       }
       pending.push_back(run);
@@ -565,7 +621,7 @@ int sweep_command(const std::vector<std::string>& args) {
     sigaction(SIGTERM, &action, nullptr);
     const bool tty = ::isatty(::fileno(stderr));
     const auto t0 = std::chrono::steady_clock::now();
-    const int done_before = done;
+    const int done_before = done, failed_before = failed;
     std::vector<Running> running;
     size_t next = 0;
     while ((next < pending.size() || !running.empty()) && !g_interrupted) {
@@ -575,9 +631,17 @@ int sweep_command(const std::vector<std::string>& args) {
         fs::create_directories(run.dir);
         const auto run_args = run_arguments(spec, run);
         write_text((fs::path(run.dir) / "command.txt").string(), describe_run(run_args));
-        Running r{run, launch(exe, run_args, (fs::path(run.dir) / "log.txt").string()),
-                  std::chrono::steady_clock::now()};
-        running.push_back(r);
+        const pid_t pid = launch(exe, run_args, (fs::path(run.dir) / "log.txt").string());
+        if (pid < 0) {
+          write_text((fs::path(run.dir) / "log.txt").string(),
+                     std::string("cropnav sweep: could not start the run: ") +
+                         std::strerror(errno) + "\n");
+          write_text((fs::path(run.dir) / "exit_code").string(), "126\n");
+          ++done;
+          ++failed;
+          continue;
+        }
+        running.push_back(Running{run, pid, std::chrono::steady_clock::now()});
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       for (auto it = running.begin(); it != running.end();) {
@@ -586,12 +650,13 @@ int sweep_command(const std::vector<std::string>& args) {
         int code = -1;
         if (result == it->pid) {
           code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        } else if (result < 0) {
+          code = 125;  // lost track of the child: count the run as failed
         } else {
           const double age_s =
               std::chrono::duration<double>(std::chrono::steady_clock::now() - it->started).count();
           if (age_s > spec.run_time_limit_s) {
-            ::kill(-it->pid, SIGKILL);
-            ::waitpid(it->pid, &status, 0);
+            kill_run(it->pid);
             code = 124;  // like timeout(1)
             std::ofstream(fs::path(it->run.dir) / "log.txt", std::ios::app)
                 << "\ncropnav sweep: killed after the run time limit of " << spec.run_time_limit_s
@@ -607,15 +672,14 @@ int sweep_command(const std::vector<std::string>& args) {
         if (code != 0) ++failed;
         const double elapsed_s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        print_progress(done - done_before, failed, static_cast<int>(pending.size()), elapsed_s,
-                       tty);
+        print_progress(done - done_before, failed - failed_before, static_cast<int>(pending.size()),
+                       elapsed_s, tty);
         it = running.erase(it);
       }
     }
     if (g_interrupted) {
       for (auto& r : running) {
-        ::kill(-r.pid, SIGKILL);
-        ::waitpid(r.pid, nullptr, 0);
+        kill_run(r.pid);
         fs::remove_all(r.run.dir);  // unfinished: run again on resume
       }
       std::cerr << "\ncropnav sweep: interrupted; finished runs are kept, run the same command "

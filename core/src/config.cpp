@@ -151,7 +151,11 @@ void merge_into(Node& base, const Node& over) {
 Node load_with_includes(const std::string& path, std::vector<std::string>& chain) {
   const std::string canonical = fs::weakly_canonical(path).string();
   if (std::find(chain.begin(), chain.end(), canonical) != chain.end()) {
-    throw ConfigError(path + ": include cycle (" + chain.front() + " includes itself)");
+    std::string cycle;
+    for (auto it = std::find(chain.begin(), chain.end(), canonical); it != chain.end(); ++it) {
+      cycle += *it + " -> ";
+    }
+    throw ConfigError(path + ": include cycle: " + cycle + canonical);
   }
   chain.push_back(canonical);
   Node own = parse_file(path);
@@ -420,7 +424,8 @@ RawPluginSection read_plugin_section(const Node& root, const std::string& sectio
     if (path.is_relative() && library->loc.line > 0) {
       path = fs::path(library->loc.file).parent_path() / path;
     }
-    raw.library = path.string();
+    // Absolute, so the effective configuration saved next to a run still finds it.
+    raw.library = fs::absolute(path).lexically_normal().string();
   }
   raw.params = node->find("params");
   raw.params_loc = raw.params ? raw.params->loc : node->loc;

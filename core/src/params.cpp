@@ -1,5 +1,6 @@
 #include "cropnav/core/params.hpp"
 
+#include <charconv>
 #include <sstream>
 #include <stdexcept>
 
@@ -24,10 +25,10 @@ std::string to_string(const ParamValue& value) {
     std::string operator()(bool b) const { return b ? "true" : "false"; }
     std::string operator()(std::int64_t i) const { return std::to_string(i); }
     std::string operator()(double d) const {
-      std::ostringstream out;
-      out.precision(15);
-      out << d;
-      std::string text = out.str();
+      // Shortest text that reads back as the same double, so a saved config repeats exactly.
+      char buffer[64];
+      const auto result = std::to_chars(buffer, buffer + sizeof(buffer), d);
+      std::string text(buffer, result.ptr);
       // Keep doubles recognisable as doubles when printed back into YAML.
       if (text.find_first_of(".eEn") == std::string::npos) text += ".0";
       return text;

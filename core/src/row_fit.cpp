@@ -111,11 +111,15 @@ bool ransac_line(const std::vector<RowPoint>& pts, const std::vector<std::size_t
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t j = i + 1; j < n; ++j) consider(idx[i], idx[j]);
   } else {
+    // mt19937_64's output is fixed by the standard, the distributions are not: reduce the raw
+    // 64-bit draws ourselves (multiply-shift) so every standard library samples alike.
     std::mt19937_64 rng(opt.seed);
-    std::uniform_int_distribution<std::size_t> pick(0, n - 1);
+    auto pick = [&]() {
+      return static_cast<std::size_t>((static_cast<unsigned __int128>(rng()) * n) >> 64);
+    };
     for (std::size_t k = 0; k < budget; ++k) {
-      const std::size_t i = pick(rng);
-      std::size_t j = pick(rng);
+      const std::size_t i = pick();
+      std::size_t j = pick();
       if (j == i) j = (i + 1) % n;
       consider(idx[i], idx[j]);
     }
