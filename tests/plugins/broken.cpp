@@ -58,8 +58,7 @@ extern "C" BOOST_SYMBOL_EXPORT cropnav::Detector* cropnav_create_detector() {
   return new ThrowingDetector();
 }
 #elif defined(BROKEN_CONFIGURE_THROWS)
-CROPNAV_EXPORT_PLUGIN(detector, "configure_throws", ThrowingDetector,
-                      "throws from configure()")
+CROPNAV_EXPORT_PLUGIN(detector, "configure_throws", ThrowingDetector, "throws from configure()")
 #elif defined(BROKEN_NOT_A_PLUGIN)
 // A shared library with no cropnav exports at all.
 extern "C" BOOST_SYMBOL_EXPORT int some_unrelated_function() { return 42; }

@@ -20,7 +20,8 @@ inline ProcessResult run_process(const std::string& command) {
   if (pipe == nullptr) return result;
   std::array<char, 4096> buffer{};
   size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    result.output.append(buffer.data(), n);
   const int status = ::pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   return result;
@@ -28,8 +29,9 @@ inline ProcessResult run_process(const std::string& command) {
 
 /// `cropnav ARGS` with the test plugins first on the search path.
 inline ProcessResult run_cropnav(const std::string& args, bool with_test_plugins = true) {
-  std::string env = with_test_plugins ? std::string("CROPNAV_PLUGIN_PATH=") + CROPNAV_TEST_PLUGIN_DIR + " "
-                                      : std::string("CROPNAV_PLUGIN_PATH= ");
+  std::string env = with_test_plugins
+                        ? std::string("CROPNAV_PLUGIN_PATH=") + CROPNAV_TEST_PLUGIN_DIR + " "
+                        : std::string("CROPNAV_PLUGIN_PATH= ");
   return run_process(env + CROPNAV_BIN + " " + args);
 }
 

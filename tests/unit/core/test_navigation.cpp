@@ -6,6 +6,8 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "cropnav/core/camera_model.hpp"
@@ -99,7 +101,10 @@ TEST_CASE("navigation: scripted detections go follow -> exit -> enter -> follow 
   CHECK(phase(50).v_ref_mps > 0);  // exiting keeps the direction
   CHECK(phase(70).state == NavState::kEnterRow);
   CHECK(phase(70).v_ref_mps < 0);  // entering the next row reverses
-  CHECK_FALSE(phase(70).has_feature);
+  // No crops yet: the controller steers onto the shifted window, which lies to the robot's
+  // left, i.e. right in the back camera's image.
+  CHECK(phase(70).feature_from_window);
+  CHECK(phase(70).lateral_error > 0.3);
   CHECK(phase(100).state == NavState::kFollowRow);
   CHECK(phase(100).camera == CameraId::kBack);
   CHECK(phase(100).v_ref_mps < 0);
@@ -135,17 +140,29 @@ TEST_CASE("navigation: the window shift is metric and follows row_spacing", "[na
 TEST_CASE("navigation: neither camera sees the row while following -> lost the row",
           "[navigation]") {
   const CameraSetup front = camera(false), back = camera(true);
-  Navigation nav(test_config(), front, back);
-  for (int tick = 0; tick < 40; ++tick) {
-    std::vector<double> f = tick < 20 ? std::vector<double>{0.1} : std::vector<double>{};
-    nav.update(tick * 0.05, [&](CameraId id, Detections& out) {
-      out = id == CameraId::kFront ? row_detections(front, f) : Detections{};
-      return true;
-    });
-  }
-  CHECK(nav.state() == NavState::kDone);
-  CHECK(nav.done_reason() == "lost the row");
-  CHECK_FALSE(nav.finished_field());
+  // Row seen for `seen_ticks` ticks at 0.5 m/s, then gone from both cameras.
+  auto run = [&](int seen_ticks, std::vector<NavState>& states) {
+    Navigation nav(test_config(), front, back);
+    for (int tick = 0; tick < seen_ticks + 20; ++tick) {
+      std::vector<double> f = tick < seen_ticks ? std::vector<double>{0.1} : std::vector<double>{};
+      const NavigationOutput o = nav.update(tick * 0.05, [&](CameraId id, Detections& out) {
+        out = id == CameraId::kFront ? row_detections(front, f) : Detections{};
+        return true;
+      });
+      if (states.empty() || states.back() != o.state) states.push_back(o.state);
+    }
+    return nav.done_reason();
+  };
+  std::vector<NavState> states;
+  // After 2 m of row: lost.
+  CHECK(run(80, states) == "lost the row");
+  CHECK(states.back() == NavState::kDone);
+  // After 0.5 m (first crops at the image edge that came and went): entering again.
+  states.clear();
+  CHECK(run(20, states).empty());
+  const std::vector<NavState> expected = {NavState::kEnterRow, NavState::kFollowRow,
+                                          NavState::kEnterRow};
+  CHECK(states == expected);
 }
 
 TEST_CASE("navigation: feature of an image line", "[navigation]") {
@@ -181,8 +198,16 @@ TEST_CASE("navigation: kinematic robot covers a small field row by row", "[navig
   PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
   auto controller = host.create_controller("ibvs");
   ParamSet controller_params = defaults_of(controller->parameters());
-  if (const char* g = std::getenv("CROPNAV_TEST_ANGLE_GAIN"))
-    controller_params.set("angle_gain", std::atof(g));
+  // Tuning aid: CROPNAV_TEST_CONTROLLER="gain=2 angle_weight=0.2" overrides controller values.
+  if (const char* env = std::getenv("CROPNAV_TEST_CONTROLLER")) {
+    std::istringstream items(env);
+    std::string item;
+    while (items >> item) {
+      const auto eq = item.find('=');
+      if (eq != std::string::npos)
+        controller_params.set(item.substr(0, eq), std::atof(item.c_str() + eq + 1));
+    }
+  }
   controller->configure(controller_params);
 
   double x = -0.6, y = 0.03, yaw = 3.0 * kDeg;
@@ -205,7 +230,7 @@ TEST_CASE("navigation: kinematic robot covers a small field row by row", "[navig
     };
     const NavigationOutput o = nav.update(tick * dt, source);
     if (o.reset_controller) controller->reset();
-    VelocityCommand cmd{o.v_ref_mps, 0.0};
+    VelocityCommand cmd{o.v_ref_mps, o.omega_radps};
     if (o.servo) {
       ControlInput in;
       in.feature = o.feature;
@@ -219,6 +244,7 @@ TEST_CASE("navigation: kinematic robot covers a small field row by row", "[navig
     record.samples.push_back({tick * dt, x, y, yaw, cmd.v_mps, cmd.omega_radps, o.state, o.camera,
                               o.has_feature, o.lateral_error, o.feature.theta_rad,
                               o.crops_in_window});
+    nav.on_command(cmd, dt);
     x += cmd.v_mps * std::cos(yaw) * dt;
     y += cmd.v_mps * std::sin(yaw) * dt;
     yaw += cmd.omega_radps * dt;
@@ -235,6 +261,8 @@ TEST_CASE("navigation: kinematic robot covers a small field row by row", "[navig
   CHECK(nav.finished_field());
   CHECK(nav.rows_followed() == 3);
   const RunMetrics m = evaluate_run(truth, record);
+  INFO("missed per row " << m.rows[0].missed << " " << m.rows[1].missed << " " << m.rows[2].missed
+                         << ", mean distance " << m.mean_dist_cm << " cm");
   CHECK(m.rows_visited == 3);
   CHECK(m.visited_pct == Approx(100.0));
   CHECK(m.mean_dist_cm < 5.0);

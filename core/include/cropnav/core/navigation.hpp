@@ -1,0 +1,172 @@
+// The row-by-row navigation scheme (Algorithm 1 of Ahmadi et al., ICRA 2020) as an explicit
+// state machine fed by Detections. It decides which camera is primary, which crops belong to
+// the tracked row (the sliding window), the feature the controller servos on and the signed
+// speed; the controller itself and the backend are the caller's business. No OpenCV here.
+//
+//   enter_row ──(crops in the window for frames_to_enter frames)──▶ follow_row
+//   follow_row ──(window empty for empty_frames_to_switch frames, secondary camera sees the
+//                 row)──▶ exit_row: cameras swapped, same direction of travel
+//   exit_row ──(window empty, secondary camera sees nothing either)──▶ enter_row: window
+//                 shifted one row over, direction of travel reversed
+//   enter_row ──(no crops in the shifted window within enter_max_distance_m)──▶ done
+//   follow_row ──(window empty, secondary camera sees nothing)──▶ done ("lost the row"), or
+//                 back to enter_row when that happens within 1.5 m of entering the row
+//
+// The window lives on the ground, in the robot frame R: the crops whose ground projection lies
+// within window_width_m/2 of the line y_R = offset + slope·x_R. Being metric, it needs no
+// pixel constants, and the same line carries over when the cameras swap (it is the same row).
+// Its image footprint is the design's Δu = f_x·δ·(sin ρ + y cos ρ)/t_z.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cropnav/core/params.hpp"
+#include "cropnav/core/types.hpp"
+
+namespace cropnav {
+
+enum class NavState : int { kEnterRow = 0, kFollowRow = 1, kExitRow = 2, kDone = 3 };
+/// "enter_row", "follow_row", "exit_row", "done".
+const char* to_string(NavState state);
+
+struct NavigationConfig {
+  double row_spacing_m = 0.5;         // δ the scheme assumes
+  bool estimate_row_spacing = false;  // correct δ from the neighbouring rows seen
+  double forward_speed_mps = 0.5;     // |v*|
+  double window_width_m = 0.25;       // ground width of the sliding window
+  int empty_frames_to_switch = 5;     // hysteresis before exit/enter decisions
+  int frames_to_enter = 3;            // frames with crops in the shifted window to start a row
+  double enter_max_distance_m = 3.0;  // blind travel after a shift before giving up (done)
+  double next_row_side = 1.0;         // +1: next row on the robot's left (+y_R); -1: right
+  int min_crops_for_fit = 2;          // fewer crops in the window: no feature this frame
+  double fit_inlier_m = 0.05;         // robust fit inlier band, metres on the ground
+  // exit_row steering. The camera then looks away from the direction of travel, where servoing
+  // the row point is unstable (the robot swerves off, seen in the simulator); `heading` only
+  // keeps the robot parallel to the row the window sees, which is stable either way.
+  enum class ExitSteering { kHeading, kServo, kStraight } exit_steering = ExitSteering::kHeading;
+  double heading_gain_per_s = 1.0;  // ω = gain · (row direction in R) for `heading`
+  // enter_row before the shifted window sees crops: servo on the window line itself (moved by
+  // dead reckoning of the commanded motion, see on_command), so the sideways move onto the next
+  // row starts in the headland instead of when its first crops come into view; or drive
+  // straight.
+  bool steer_blind_to_window = true;
+  // |ω| <= this · |v| (applied by the caller, see `cropnav run`): no spinning on the spot while
+  // the robot brakes and reverses after a shift, which swung it off the next row. 0: off.
+  double max_curvature_per_m = 1.5;
+  // The camera pose the scheme assumes (default: the robot's mount).
+  std::optional<double> tilt_rad;
+  std::optional<double> height_m;
+
+  /// From the validated `navigation` section (see navigation_parameters()).
+  static NavigationConfig from_params(const ParamSet& params);
+};
+
+/// The tracked row as a ground line in R: y_R = offset_m + slope * x_R.
+struct GroundWindow {
+  double offset_m = 0.0;
+  double slope = 0.0;
+  double lateral_of(double x_m, double y_m) const { return y_m - (offset_m + slope * x_m); }
+};
+
+struct NavigationEvent {
+  double stamp_s = 0.0;
+  NavState from = NavState::kEnterRow;
+  NavState to = NavState::kEnterRow;
+  CameraId camera = CameraId::kFront;  // primary camera after the event
+  std::string detail;
+};
+
+/// What the scheme decided this tick.
+struct NavigationOutput {
+  NavState state = NavState::kEnterRow;
+  CameraId camera = CameraId::kFront;  // primary camera
+  double v_ref_mps = 0.0;              // signed: negative drives backwards
+  bool has_feature = false;            // false: drive straight (ω = 0)
+  bool feature_from_window = false;    // the feature is the window line, not fitted crops
+  bool servo = false;                  // has_feature and the state wants the controller
+  double omega_radps = 0.0;            // yaw rate to use when servo is false
+  RowFeature feature;
+  double lateral_error = 0.0;     // X extrapolated to the bottom image row (for logs)
+  bool reset_controller = false;  // camera or row changed: forget controller state
+  int crops_in_window = 0;
+  int plants_seen = 0;
+};
+
+/// Returns the detections of one camera, captured now; false when no frame came.
+using DetectionSource = std::function<bool(CameraId camera, Detections& out)>;
+
+/// Row feature of the image line u = a_px + b·v_px: where it meets the image border on its way
+/// down (bottom border, or a side border when it leaves the image sideways first) and its angle.
+RowFeature row_feature_from_line(double a_px, double b, const CameraIntrinsics& intrinsics);
+
+class Navigation {
+ public:
+  /// `front` / `back`: the robot's cameras; the config's tilt/height override their mounts.
+  Navigation(const NavigationConfig& config, const CameraSetup& front, const CameraSetup& back);
+
+  /// One control tick at time stamp_s: grabs the primary camera through `detect` (and the
+  /// secondary one only when the primary's window has been empty long enough).
+  NavigationOutput update(double stamp_s, const DetectionSource& detect);
+
+  /// The command sent for the next dt_s: moves the window with the robot (dead reckoning), so a
+  /// window with no crops in it keeps pointing at the same ground. Optional: without it the
+  /// window stays fixed in R between frames with crops.
+  void on_command(const VelocityCommand& command, double dt_s);
+
+  NavState state() const { return state_; }
+  CameraId camera() const { return camera_; }
+  const std::vector<NavigationEvent>& events() const { return events_; }
+  int rows_followed() const { return rows_followed_; }  // follow_row segments finished
+  /// Why the scheme reached done ("" before).
+  const std::string& done_reason() const { return done_reason_; }
+  /// True when done because no row was found after a shift (the field is finished).
+  bool finished_field() const { return finished_field_; }
+  const GroundWindow& window() const { return window_; }
+  /// Row spacing used for the next shift (the estimate in `estimate` mode once available).
+  double row_spacing_for_shift_m() const;
+  /// The camera model the scheme assumes for camera `id`.
+  const CameraSetup& assumed_camera(CameraId id) const {
+    return id == CameraId::kFront ? front_ : back_;
+  }
+
+ private:
+  struct GroundCrop {
+    double u_px, v_px, x_m, y_m, area_px;
+  };
+  struct Selection {
+    std::vector<GroundCrop> inside;
+    std::vector<GroundCrop> outside;
+    int plants = 0;
+  };
+  Selection select(CameraId camera, const Detections& detections) const;
+  bool fit_and_track(CameraId camera, const Selection& selection, NavigationOutput& out);
+  bool window_feature(CameraId camera, NavigationOutput& out) const;
+  void observe_neighbours(const Selection& selection);
+  void transition(double stamp_s, NavState to, const std::string& detail);
+
+  NavigationConfig config_;
+  CameraSetup front_, back_;
+  NavState state_ = NavState::kEnterRow;
+  CameraId camera_ = CameraId::kFront;
+  double direction_ = 1.0;  // sign of v
+  GroundWindow window_;
+  double anchor_x_m_ = 0.0;  // x_R where the window last saw its crops
+  bool started_ = false;
+  double last_stamp_s_ = 0.0;
+  int empty_frames_ = 0;
+  int enter_frames_ = 0;
+  double blind_distance_m_ = 0.0;
+  double follow_distance_m_ = 0.0;  // travelled in the current follow_row segment
+  int rows_followed_ = 0;
+  bool finished_field_ = false;
+  std::string done_reason_;
+  std::vector<NavigationEvent> events_;
+  // Row spacing estimate of the current row (estimate mode): running sum of frame medians.
+  double spacing_sum_m_ = 0.0;
+  int spacing_frames_ = 0;
+};
+
+}  // namespace cropnav

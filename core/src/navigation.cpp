@@ -1,0 +1,387 @@
+// The navigation scheme: see navigation.hpp for the state machine.
+#include "cropnav/core/navigation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "cropnav/core/camera_model.hpp"
+#include "cropnav/core/row_fit.hpp"
+
+namespace cropnav {
+
+const char* to_string(NavState state) {
+  switch (state) {
+    case NavState::kEnterRow:
+      return "enter_row";
+    case NavState::kFollowRow:
+      return "follow_row";
+    case NavState::kExitRow:
+      return "exit_row";
+    case NavState::kDone:
+      return "done";
+  }
+  return "unknown";
+}
+
+NavigationConfig NavigationConfig::from_params(const ParamSet& params) {
+  NavigationConfig c;
+  c.row_spacing_m = params.get_double("row_spacing_m");
+  c.estimate_row_spacing = params.get_string("row_spacing") == "estimate";
+  c.forward_speed_mps = params.get_double("forward_speed_mps");
+  c.window_width_m = params.get_double("window_width_m");
+  c.empty_frames_to_switch = static_cast<int>(params.get_int("empty_frames_to_switch"));
+  c.frames_to_enter = static_cast<int>(params.get_int("frames_to_enter"));
+  c.enter_max_distance_m = params.get_double("enter_max_distance_m");
+  c.next_row_side = params.get_string("next_row_side") == "left" ? 1.0 : -1.0;
+  c.min_crops_for_fit = static_cast<int>(params.get_int("min_crops_for_fit"));
+  c.fit_inlier_m = params.get_double("fit_inlier_m");
+  const std::string& exit = params.get_string("exit_steering");
+  c.exit_steering = exit == "servo"      ? NavigationConfig::ExitSteering::kServo
+                    : exit == "straight" ? NavigationConfig::ExitSteering::kStraight
+                                         : NavigationConfig::ExitSteering::kHeading;
+  c.steer_blind_to_window = params.get_string("blind_steering") == "window";
+  c.max_curvature_per_m = params.get_double("max_curvature_per_m");
+  if (auto tilt_deg = params.get_optional_double("camera_tilt_deg"))
+    c.tilt_rad = *tilt_deg * M_PI / 180.0;
+  c.height_m = params.get_optional_double("camera_height_m");
+  return c;
+}
+
+RowFeature row_feature_from_line(double a_px, double b, const CameraIntrinsics& K) {
+  // In normalised coordinates the line is x = a_n + b_n·y.
+  const double a_n = (a_px + b * K.cy_px - K.cx_px) / K.fx_px;
+  const double b_n = b * K.fy_px / K.fx_px;
+  const double x_lo = (0.0 - K.cx_px) / K.fx_px;
+  const double x_hi = (K.width_px - 1.0 - K.cx_px) / K.fx_px;
+  const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
+  RowFeature s;
+  // Going up the image (y decreasing by 1) the line moves by -b_n in x.
+  s.theta_rad = std::atan2(-b_n, 1.0);
+  const double x_at_bottom = a_n + b_n * y_bottom;
+  if (x_at_bottom >= x_lo && x_at_bottom <= x_hi) {
+    s.border = RowFeature::Border::kBottom;
+    s.x = x_at_bottom;
+    s.y = y_bottom;
+  } else if (std::abs(b_n) > 1e-12) {
+    // Leaves the image sideways on its way down: P is on that side border.
+    const bool right = x_at_bottom > x_hi;
+    s.border = right ? RowFeature::Border::kRight : RowFeature::Border::kLeft;
+    s.x = right ? x_hi : x_lo;
+    s.y = (s.x - a_n) / b_n;
+  } else {  // vertical line outside the image: nothing better than the bottom point
+    s.border = RowFeature::Border::kBottom;
+    s.x = x_at_bottom;
+    s.y = y_bottom;
+  }
+  return s;
+}
+
+namespace {
+constexpr double kMinSlopeSpanM = 0.2;  // crops' extent along x_R needed to update the slope
+constexpr double kMinRowFollowM = 1.5;  // shorter follow_row segments that lose the row re-enter
+CameraSetup assumed(CameraSetup camera, const NavigationConfig& config) {
+  if (config.tilt_rad) camera.mount.tilt_rad = *config.tilt_rad;
+  if (config.height_m) camera.mount.z_m = *config.height_m;
+  return camera;
+}
+double median(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+}  // namespace
+
+Navigation::Navigation(const NavigationConfig& config, const CameraSetup& front,
+                       const CameraSetup& back)
+    : config_(config), front_(assumed(front, config)), back_(assumed(back, config)) {}
+
+double Navigation::row_spacing_for_shift_m() const {
+  // A few frames of neighbours are needed before the estimate is trusted.
+  if (config_.estimate_row_spacing && spacing_frames_ >= 5) return spacing_sum_m_ / spacing_frames_;
+  return config_.row_spacing_m;
+}
+
+Navigation::Selection Navigation::select(CameraId camera, const Detections& detections) const {
+  const CameraSetup& setup = assumed_camera(camera);
+  Selection sel;
+  sel.plants = static_cast<int>(detections.plants.size());
+  for (const PlantDetection& p : detections.plants) {
+    Vec3 g;
+    if (!pixel_to_ground(setup, p.u_px, p.v_px, g)) continue;  // above the horizon
+    const GroundCrop crop{p.u_px, p.v_px, g.x, g.y, p.area_px};
+    if (std::abs(window_.lateral_of(g.x, g.y)) <= 0.5 * config_.window_width_m)
+      sel.inside.push_back(crop);
+    else
+      sel.outside.push_back(crop);
+  }
+  return sel;
+}
+
+bool Navigation::fit_and_track(CameraId camera, const Selection& sel, NavigationOutput& out) {
+  out.crops_in_window = static_cast<int>(sel.inside.size());
+  if (static_cast<int>(sel.inside.size()) < std::max(2, config_.min_crops_for_fit)) {
+    if (sel.inside.size() == 1) {  // one crop: keep the slope, follow its position
+      window_.offset_m = sel.inside[0].y_m - window_.slope * sel.inside[0].x_m;
+      anchor_x_m_ = sel.inside[0].x_m;
+    }
+    return false;
+  }
+  const CameraSetup& setup = assumed_camera(camera);
+  std::vector<RowPoint> points;
+  double mean_v = 0.0;
+  for (const GroundCrop& c : sel.inside) {
+    points.push_back(RowPoint{c.u_px, c.v_px, 1.0});
+    mean_v += c.v_px;
+  }
+  mean_v /= sel.inside.size();
+  RowFitOptions options;
+  options.min_inliers = 2;
+  // The inlier band is metric on the ground, turned into pixels at the crops' mean depth.
+  options.inlier_threshold_px =
+      std::max(1.0, lateral_shift_px(setup, config_.fit_inlier_m, mean_v));
+  const RowFit fit = fit_row_line(points, options);
+  if (!fit.ok) return false;
+
+  out.feature = row_feature_from_line(fit.a_px, fit.b, setup.intrinsics);
+  out.has_feature = true;
+  const CameraIntrinsics& K = setup.intrinsics;
+  const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
+  out.lateral_error = out.feature.x + (out.feature.y - y_bottom) * std::tan(out.feature.theta_rad);
+
+  // Move the window onto the row: slope from the fitted line on the ground, offset through
+  // the inliers' mean ground position.
+  // The slope is only trusted from crops spread along the row: a few crops at the far edge of
+  // the view give a wild slope, and the offset (at x_R = 0) would swing with it.
+  double x_lo = sel.inside[0].x_m, x_hi = x_lo;
+  for (const GroundCrop& c : sel.inside) {
+    x_lo = std::min(x_lo, c.x_m);
+    x_hi = std::max(x_hi, c.x_m);
+  }
+  Vec3 g0, g1;
+  if (x_hi - x_lo >= kMinSlopeSpanM && fit.inlier_count >= 3 && fit.v_max_px - fit.v_min_px > 1.0 &&
+      pixel_to_ground(setup, fit.u_at(fit.v_max_px), fit.v_max_px, g0) &&
+      pixel_to_ground(setup, fit.u_at(fit.v_min_px), fit.v_min_px, g1) &&
+      std::abs(g1.x - g0.x) > 1e-6) {
+    window_.slope = std::clamp((g1.y - g0.y) / (g1.x - g0.x), -1.0, 1.0);
+  }
+  double mx = 0.0, my = 0.0;
+  int n = 0;
+  for (size_t i = 0; i < sel.inside.size(); ++i) {
+    if (!fit.inlier[i]) continue;
+    mx += sel.inside[i].x_m;
+    my += sel.inside[i].y_m;
+    ++n;
+  }
+  if (n > 0) {
+    window_.offset_m = my / n - window_.slope * (mx / n);
+    anchor_x_m_ = mx / n;
+  }
+  return true;
+}
+
+bool Navigation::window_feature(CameraId camera, NavigationOutput& out) const {
+  // Project the window line into the camera: two ground points spanning its view.
+  const CameraSetup& setup = assumed_camera(camera);
+  const CameraIntrinsics& K = setup.intrinsics;
+  Vec3 near_g, far_g;
+  if (!pixel_to_ground(setup, K.cx_px, K.height_px - 1.0, near_g) ||
+      !pixel_to_ground(setup, K.cx_px, 0.3 * K.height_px, far_g))
+    return false;
+  double u0, v0, u1, v1;
+  const Vec3 a{near_g.x, window_.offset_m + window_.slope * near_g.x, 0.0};
+  const Vec3 b{far_g.x, window_.offset_m + window_.slope * far_g.x, 0.0};
+  if (!project_robot_point(setup, a, u0, v0) || !project_robot_point(setup, b, u1, v1) ||
+      std::abs(v1 - v0) < 1e-6)
+    return false;
+  const double slope_px = (u1 - u0) / (v1 - v0);
+  out.feature = row_feature_from_line(u0 - slope_px * v0, slope_px, K);
+  const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
+  out.lateral_error = out.feature.x + (out.feature.y - y_bottom) * std::tan(out.feature.theta_rad);
+  out.has_feature = true;
+  out.feature_from_window = true;
+  return true;
+}
+
+void Navigation::on_command(const VelocityCommand& command, double dt_s) {
+  const double ds = command.v_mps * dt_s, dyaw = command.omega_radps * dt_s;
+  if (!(std::abs(ds) > 0.0 || std::abs(dyaw) > 0.0) || !std::isfinite(ds + dyaw)) return;
+  // A point fixed on the ground, seen from the moved robot: p' = R(-dyaw) (p - t).
+  const double c = std::cos(dyaw), s = std::sin(dyaw);
+  const double tx = ds * std::cos(0.5 * dyaw), ty = ds * std::sin(0.5 * dyaw);
+  auto moved = [&](double x, double y, double& xo, double& yo) {
+    xo = c * (x - tx) + s * (y - ty);
+    yo = -s * (x - tx) + c * (y - ty);
+  };
+  double ax, ay, bx, by;
+  moved(anchor_x_m_, window_.offset_m + window_.slope * anchor_x_m_, ax, ay);
+  moved(anchor_x_m_ + 1.0, window_.offset_m + window_.slope * (anchor_x_m_ + 1.0), bx, by);
+  if (std::abs(bx - ax) < 1e-6) return;
+  window_.slope = std::clamp((by - ay) / (bx - ax), -1.0, 1.0);
+  window_.offset_m = ay - window_.slope * ax;
+  anchor_x_m_ = ax;
+}
+
+void Navigation::observe_neighbours(const Selection& sel) {
+  // Lateral distances of crops beyond the window on the next-row side; the nearest cluster
+  // with at least three members is the neighbouring row.
+  const double delta = config_.row_spacing_m;
+  std::vector<double> d;
+  for (const GroundCrop& c : sel.outside) {
+    const double side = config_.next_row_side * window_.lateral_of(c.x_m, c.y_m);
+    if (side > 0.5 * config_.window_width_m && side < 2.5 * delta) d.push_back(side);
+  }
+  std::sort(d.begin(), d.end());
+  for (size_t i = 0; i < d.size(); ++i) {
+    std::vector<double> cluster;
+    for (size_t j = i; j < d.size() && d[j] <= d[i] + 0.3 * delta; ++j) cluster.push_back(d[j]);
+    if (cluster.size() >= 3) {
+      spacing_sum_m_ += median(cluster);
+      ++spacing_frames_;
+      return;
+    }
+  }
+}
+
+void Navigation::transition(double stamp_s, NavState to, const std::string& detail) {
+  events_.push_back(NavigationEvent{stamp_s, state_, to, camera_, detail});
+  state_ = to;
+}
+
+NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detect) {
+  const double dt_s = started_ ? std::max(0.0, stamp_s - last_stamp_s_) : 0.0;
+  started_ = true;
+  last_stamp_s_ = stamp_s;
+
+  NavigationOutput out;
+  if (state_ == NavState::kDone) {
+    out.state = state_;
+    out.camera = camera_;
+    return out;
+  }
+
+  Detections primary;
+  if (!detect(camera_, primary)) primary.clear();  // no frame: same as an empty frame
+  Selection sel = select(camera_, primary);
+  const bool crops = !sel.inside.empty();
+  const int switch_frames = std::max(1, config_.empty_frames_to_switch);
+  empty_frames_ = crops ? 0 : empty_frames_ + 1;
+
+  switch (state_) {
+    case NavState::kEnterRow: {
+      // A row starts only with enough crops for a line fit, several frames running.
+      const bool enough =
+          static_cast<int>(sel.inside.size()) >= std::max(2, config_.min_crops_for_fit);
+      enter_frames_ = enough ? enter_frames_ + 1 : 0;
+      if (!crops) blind_distance_m_ += config_.forward_speed_mps * dt_s;
+      if (enter_frames_ >= std::max(1, config_.frames_to_enter)) {
+        std::ostringstream what;
+        what << "row " << rows_followed_ + 1 << " found, " << sel.inside.size()
+             << " crops in the window";
+        transition(stamp_s, NavState::kFollowRow, what.str());
+        follow_distance_m_ = 0.0;
+        spacing_sum_m_ = 0.0;
+        spacing_frames_ = 0;
+        out.reset_controller = true;
+      } else if (blind_distance_m_ > config_.enter_max_distance_m) {
+        std::ostringstream what;
+        what << "no crops in the window after " << blind_distance_m_ << " m: no further row";
+        done_reason_ = rows_followed_ > 0 ? "field done" : "no row found";
+        finished_field_ = rows_followed_ > 0;
+        transition(stamp_s, NavState::kDone, what.str());
+      }
+      break;
+    }
+    case NavState::kFollowRow:
+    case NavState::kExitRow: {
+      if (state_ == NavState::kFollowRow) follow_distance_m_ += config_.forward_speed_mps * dt_s;
+      if (empty_frames_ < switch_frames) break;
+      // The primary camera lost the row: ask the secondary one.
+      const CameraId secondary = other(camera_);
+      Detections second;
+      if (!detect(secondary, second)) second.clear();
+      Selection sel2 = select(secondary, second);
+      const bool crops2 =
+          static_cast<int>(sel2.inside.size()) >= std::max(1, config_.min_crops_for_fit);
+      if (state_ == NavState::kFollowRow) {
+        if (crops2) {
+          ++rows_followed_;
+          camera_ = secondary;
+          std::ostringstream what;
+          what << "end of row " << rows_followed_ << ": " << to_string(other(camera_))
+               << " camera empty, " << to_string(camera_) << " camera sees " << sel2.inside.size()
+               << " crops";
+          transition(stamp_s, NavState::kExitRow, what.str());
+          sel = std::move(sel2);
+          empty_frames_ = 0;
+          out.reset_controller = true;
+        } else if (follow_distance_m_ < kMinRowFollowM) {
+          // Just after entering: the first crops at the image edge came and went (bumpy ground,
+          // the robot swinging onto the row). Keep entering instead of giving up.
+          std::ostringstream what;
+          what << "window empty after " << follow_distance_m_ << " m of the row: entering again";
+          transition(stamp_s, NavState::kEnterRow, what.str());
+          blind_distance_m_ += follow_distance_m_;
+          enter_frames_ = 0;
+          empty_frames_ = 0;
+          out.reset_controller = true;
+        } else {
+          done_reason_ = "lost the row";
+          transition(stamp_s, NavState::kDone, "window empty in both cameras while following");
+        }
+      } else if (crops2) {
+        // The camera we left sees the row again (a gap in the row, not its end): resume.
+        camera_ = secondary;
+        transition(
+            stamp_s, NavState::kFollowRow,
+            "row seen again by the " + std::string(to_string(camera_)) + " camera: it was a gap");
+        --rows_followed_;
+        sel = std::move(sel2);
+        empty_frames_ = 0;
+        out.reset_controller = true;
+      } else {
+        // Out of the row: shift the window one row over and drive the other way.
+        const double spacing = row_spacing_for_shift_m();
+        // Straighten the window where the row was last seen, then shift it sideways.
+        window_.offset_m += window_.slope * anchor_x_m_ + config_.next_row_side * spacing;
+        window_.slope = 0.0;
+        direction_ = -direction_;
+        blind_distance_m_ = 0.0;
+        enter_frames_ = 0;
+        empty_frames_ = 0;
+        std::ostringstream what;
+        what << "both cameras empty: window shifted by " << spacing << " m to the "
+             << (config_.next_row_side > 0 ? "left" : "right") << ", driving "
+             << (direction_ > 0 ? "forward" : "backward");
+        transition(stamp_s, NavState::kEnterRow, what.str());
+        sel = select(camera_, primary);  // re-select with the shifted window
+        out.reset_controller = true;
+      }
+      break;
+    }
+    case NavState::kDone:
+      break;
+  }
+
+  out.state = state_;
+  out.camera = camera_;
+  if (state_ == NavState::kDone) return out;
+  out.v_ref_mps = direction_ * config_.forward_speed_mps;
+  out.plants_seen = sel.plants;
+  const bool fitted = fit_and_track(camera_, sel, out);
+  if (!fitted && state_ == NavState::kEnterRow && config_.steer_blind_to_window &&
+      rows_followed_ > 0)
+    window_feature(camera_, out);
+  const bool exiting = state_ == NavState::kExitRow;
+  using Steering = NavigationConfig::ExitSteering;
+  out.servo = out.has_feature && (!exiting || config_.exit_steering == Steering::kServo);
+
+  if (exiting && config_.exit_steering == Steering::kHeading && out.crops_in_window >= 2) {
+    // The window's slope is the row's direction in R: turn to make it zero.
+    out.omega_radps = config_.heading_gain_per_s * std::atan(window_.slope);
+  }
+  if (config_.estimate_row_spacing && state_ == NavState::kFollowRow) observe_neighbours(sel);
+  return out;
+}
+
+}  // namespace cropnav

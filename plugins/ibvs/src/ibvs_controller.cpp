@@ -1,0 +1,77 @@
+// `ibvs` controller plugin: the visual-servoing law of servo_law.hpp behind the Controller
+// interface, with the camera pose it assumes settable apart from the robot's real mount.
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "cropnav/core/plugin.hpp"
+#include "cropnav/ibvs/servo_law.hpp"
+
+namespace cropnav::ibvs {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+class IbvsController final : public Controller {
+ public:
+  ParamSpecs parameters() const override {
+    return {
+        ParamSpec::Double("gain", 3.0, "1/s", 0.0, 50.0,
+                          "λ: convergence rate of the controlled feature pair (X or Y, Θ)"),
+        ParamSpec::OptionalDouble("angle_gain", "1/s", 0.0, 50.0,
+                                  "λ for the Θ component alone (default: gain)"),
+        ParamSpec::Double("angle_weight", 0.2, "", 0.0, 1.0,
+                          "weight of Θ against X in the row controller's least squares (1: "
+                          "the design's law; lower favours the lateral error)"),
+        ParamSpec::Double("column_angle_weight", 0.0, "", 0.0, 1.0,
+                          "weight of Θ in the column controller (P on a side border); 1 is "
+                          "the (Y, Θ) pair, 0 servos Y alone (see servo_law.hpp)"),
+        ParamSpec::OptionalDouble("tilt_deg", "deg", 1.0, 90.0,
+                                  "camera tilt the law assumes (default: the robot's mount)"),
+        ParamSpec::OptionalDouble("height_m", "m", 0.05, 5.0,
+                                  "camera height t_z the law assumes (default: the mount)"),
+        ParamSpec::OptionalDouble("offset_m", "m", 0.0, 5.0,
+                                  "|t_x|, camera distance ahead of/behind the centre of "
+                                  "rotation the law assumes (default: the mount)"),
+    };
+  }
+
+  void configure(const ParamSet& params) override {
+    gain_x_ = params.get_double("gain");
+    gain_theta_ = params.get_optional_double("angle_gain").value_or(gain_x_);
+    angle_weight_ = params.get_double("angle_weight");
+    column_angle_weight_ = params.get_double("column_angle_weight");
+    tilt_rad_ = params.get_optional_double("tilt_deg");
+    if (tilt_rad_) *tilt_rad_ *= kDegToRad;
+    height_m_ = params.get_optional_double("height_m");
+    offset_m_ = params.get_optional_double("offset_m");
+  }
+
+  void reset() override {}  // the law is memoryless
+
+  VelocityCommand compute(const ControlInput& input) override {
+    CameraMount mount = input.camera_setup.mount;
+    if (tilt_rad_) mount.tilt_rad = *tilt_rad_;
+    if (height_m_) mount.z_m = *height_m_;
+    if (offset_m_) mount.x_m = mount.faces_backward ? -*offset_m_ : *offset_m_;
+    const ServoResult r =
+        servo(input.feature, mount, input.camera_setup.intrinsics, input.v_ref_mps, gain_x_,
+              gain_theta_, angle_weight_, column_angle_weight_);
+    VelocityCommand command;
+    command.v_mps = input.v_ref_mps;
+    const double limit = std::max(0.0, input.max_yaw_rate_radps);
+    command.omega_radps =
+        std::isfinite(r.omega_radps) ? std::clamp(r.omega_radps, -limit, limit) : 0.0;
+    return command;
+  }
+
+ private:
+  double gain_x_ = 1.0, gain_theta_ = 1.0, angle_weight_ = 1.0, column_angle_weight_ = 0.0;
+  std::optional<double> tilt_rad_, height_m_, offset_m_;
+};
+
+}  // namespace
+}  // namespace cropnav::ibvs
+
+CROPNAV_EXPORT_PLUGIN(controller, "ibvs", cropnav::ibvs::IbvsController,
+                      "image-based visual servoing on the row feature (Cherubini et al.)")

@@ -1,0 +1,82 @@
+// `pd` controller plugin: the baseline the visual-servoing law is compared against.
+// ω = −( σ·(k_p·X_b + k_d·dX_b/dt) + k_Θ·Θ ), clamped to the robot's yaw-rate limit, where
+// X_b is the row's lateral image offset extrapolated to the bottom image row (continuous when
+// P moves from the bottom to a side border) and σ = +1 when the camera faces the direction of
+// travel, −1 when it looks away from it (the lateral error then acts with the opposite sign).
+#include <algorithm>
+#include <cmath>
+
+#include "cropnav/core/plugin.hpp"
+
+namespace cropnav::pd {
+namespace {
+
+double wrap_line_angle(double theta_rad) {
+  double a = std::fmod(theta_rad + M_PI / 2.0, M_PI);
+  if (a < 0.0) a += M_PI;
+  return a - M_PI / 2.0;
+}
+
+class PdController final : public Controller {
+ public:
+  ParamSpecs parameters() const override {
+    return {
+        ParamSpec::Double("kp_x", 1.5, "rad/s", 0.0, 100.0,
+                          "ω per unit of normalised lateral image offset X"),
+        ParamSpec::Double("kd_x", 0.1, "rad", 0.0, 100.0,
+                          "ω per unit/s of the rate of change of X"),
+        ParamSpec::Double("kp_theta", 1.0, "1/s", 0.0, 100.0, "ω per radian of row angle Θ"),
+        ParamSpec::Double("derivative_filter_s", 0.1, "s", 0.0, 10.0,
+                          "time constant of the low-pass on dX/dt (0: raw difference)"),
+    };
+  }
+
+  void configure(const ParamSet& params) override {
+    kp_x_ = params.get_double("kp_x");
+    kd_x_ = params.get_double("kd_x");
+    kp_theta_ = params.get_double("kp_theta");
+    filter_s_ = params.get_double("derivative_filter_s");
+  }
+
+  void reset() override { has_previous_ = false; }
+
+  VelocityCommand compute(const ControlInput& input) override {
+    const CameraIntrinsics& K = input.camera_setup.intrinsics;
+    const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
+    const double theta = wrap_line_angle(input.feature.theta_rad);
+    // Moving up the image (y decreasing) the line moves right by tan Θ per unit.
+    const double x_bottom = input.feature.x + (input.feature.y - y_bottom) * std::tan(theta);
+
+    double dx_dt = 0.0;
+    if (has_previous_ && input.stamp_s > previous_stamp_s_) {
+      const double dt = input.stamp_s - previous_stamp_s_;
+      const double raw = (x_bottom - previous_x_) / dt;
+      const double alpha = filter_s_ > 0.0 ? dt / (filter_s_ + dt) : 1.0;
+      dx_dt_filtered_ += alpha * (raw - dx_dt_filtered_);
+      dx_dt = dx_dt_filtered_;
+    } else {
+      dx_dt_filtered_ = 0.0;
+    }
+    has_previous_ = true;
+    previous_x_ = x_bottom;
+    previous_stamp_s_ = input.stamp_s;
+
+    const bool faces_travel = (input.camera == CameraId::kFront) == (input.v_ref_mps >= 0.0);
+    const double sigma = faces_travel ? 1.0 : -1.0;
+    double omega = -(sigma * (kp_x_ * x_bottom + kd_x_ * dx_dt) + kp_theta_ * theta);
+    const double limit = std::max(0.0, input.max_yaw_rate_radps);
+    omega = std::isfinite(omega) ? std::clamp(omega, -limit, limit) : 0.0;
+    return VelocityCommand{input.v_ref_mps, omega};
+  }
+
+ private:
+  double kp_x_ = 1.5, kd_x_ = 0.1, kp_theta_ = 1.0, filter_s_ = 0.1;
+  bool has_previous_ = false;
+  double previous_x_ = 0.0, previous_stamp_s_ = 0.0, dx_dt_filtered_ = 0.0;
+};
+
+}  // namespace
+}  // namespace cropnav::pd
+
+CROPNAV_EXPORT_PLUGIN(controller, "pd", cropnav::pd::PdController,
+                      "proportional-derivative baseline on the row feature (X, Θ)")

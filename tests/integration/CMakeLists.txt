@@ -1,0 +1,12 @@
+# Integration tests. Each block belongs to one issue; add yours as a block of its own.
+
+# --- navigation (issue 5): `cropnav run` end to end on the tiny field -----------------------
+cropnav_add_test(test_run_end_to_end SOURCES test_run_tiny.cpp)
+add_dependencies(test_run_end_to_end cropnav cropnav_backend_sim cropnav_detector_exg
+                 cropnav_controller_ibvs cropnav_robot_husky)
+
+# --- issue 7 (ros1 backend, bag recording and replay): real rosmaster on loopback -----------
+# CROPNAV_HAVE_ROS1 is set by plugins/ros1 when Debian's ROS 1 packages are installed.
+if(CROPNAV_HAVE_ROS1 AND TARGET cropnav_backend_ros1)
+  add_subdirectory(ros1)
+endif()

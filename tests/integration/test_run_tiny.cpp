@@ -1,0 +1,70 @@
+// End to end: `cropnav run` on the tiny field in the real simulator (Bullet + EGL rendering,
+// `exg` detector, `ibvs` controller). Low resolution keeps it fast on two cores.
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int run(const std::string& args, const fs::path& out) {
+  fs::remove_all(out);
+  const std::string command = std::string("CROPNAV_PLUGIN_PATH=") + CROPNAV_PLUGIN_DIR + " " +
+                              CROPNAV_BIN + " run " + args + " --out " + out.string() +
+                              " --quiet > " + (out.string() + ".log") + " 2>&1";
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+const std::string kTiny = std::string(CROPNAV_SOURCE_DIR) + "/worlds/tiny.yaml";
+const std::string kLowRes =
+    " --set robot.params.front_camera.width_px=320 --set robot.params.front_camera.height_px=240";
+
+}  // namespace
+
+TEST_CASE("cropnav run: the tiny field is completed, every row visited", "[integration]") {
+  const fs::path out = fs::path(CROPNAV_BINARY_DIR) / "tests" / "out-run-tiny";
+  const int code = run(kTiny + kLowRes, out);
+  INFO(slurp(out.string() + ".log"));
+  INFO(slurp(out / "events.log"));
+  const std::string metrics = slurp(out / "metrics.json");
+  INFO(metrics);
+  CHECK(code == 0);
+  CHECK(metrics.find("\"completed\": true") != std::string::npos);
+  CHECK(metrics.find("\"rows_total\": 3") != std::string::npos);
+  CHECK(metrics.find("\"rows_visited\": 3") != std::string::npos);
+  CHECK(metrics.find("\"visited_pct\": 100") != std::string::npos);
+  // The other outputs are there and reloadable.
+  CHECK(fs::file_size(out / "trajectory.csv") > 1000);
+  CHECK(slurp(out / "events.log").find("follow_row -> exit_row") != std::string::npos);
+  const std::string config = slurp(out / "config.yaml");
+  CHECK(config.find("navigation:") != std::string::npos);
+  CHECK(config.find("controller:") != std::string::npos);
+}
+
+TEST_CASE("cropnav run: a time limit stops the run with a non-zero exit", "[integration]") {
+  const fs::path out = fs::path(CROPNAV_BINARY_DIR) / "tests" / "out-run-tiny-limit";
+  const int code = run(kTiny + kLowRes + " --set run.max_sim_time_s=2", out);
+  const std::string metrics = slurp(out / "metrics.json");
+  INFO(metrics);
+  CHECK(code == 1);
+  CHECK(metrics.find("\"completed\": false") != std::string::npos);
+  CHECK(metrics.find("\"stop_reason\": \"time limit\"") != std::string::npos);
+}
+
+TEST_CASE("cropnav run: a bad override is a usage error naming the key", "[integration]") {
+  const fs::path out = fs::path(CROPNAV_BINARY_DIR) / "tests" / "out-run-bad";
+  CHECK(run(kTiny + " --set navigation.no_such_key=1", out) == 2);
+  CHECK(slurp(out.string() + ".log").find("no_such_key") != std::string::npos);
+}

@@ -1,0 +1,139 @@
+// Closed loop without rendering: unicycle kinematics plus pinhole projection of a synthetic
+// straight row, through the real controller plugins. Both must bring the robot onto the row
+// from 20 cm and 15° off, front camera driving forward and back camera driving backward.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cropnav/core/camera_model.hpp"
+#include "cropnav/core/host.hpp"
+#include "cropnav/core/navigation.hpp"
+#include "cropnav/core/row_fit.hpp"
+
+using namespace cropnav;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+CameraSetup husky_like_camera(bool back) {
+  CameraSetup c;
+  c.intrinsics = CameraIntrinsics::from_hfov(640, 480, 70.0 * kDeg);
+  c.mount = CameraMount{back ? -0.4 : 0.4, 0.0, 0.7, 75.0 * kDeg, back};
+  return c;
+}
+
+std::shared_ptr<Controller> make_controller(const std::string& name) {
+  PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
+  std::shared_ptr<Controller> c = host.create_controller(name);
+  c->configure(defaults_of(c->parameters()));
+  return c;
+}
+
+struct Outcome {
+  double final_offset_m = 1e9, final_yaw_rad = 1e9;
+  double max_offset_m = 0.0;
+  bool lost = false;
+};
+
+/// Row of plants on the world x axis every 10 cm; the robot starts `offset_m` to its left
+/// with heading error `yaw_rad` and drives 15 m at 0.5 m/s (backwards with the back camera).
+Outcome drive(Controller& controller, bool back, double offset_m, double yaw_rad) {
+  const CameraSetup cam = husky_like_camera(back);
+  const double v = back ? -0.5 : 0.5, dt = 0.05;
+  double x = back ? 20.0 : 0.0, y = offset_m, yaw = yaw_rad;
+  controller.reset();
+  Outcome out;
+  for (int tick = 0; tick < 600; ++tick) {
+    // Project the plants into the camera and fit the row line as the navigation does.
+    std::vector<RowPoint> points;
+    for (int k = -100; k <= 400; ++k) {
+      const double px = 0.1 * k - x, py = 0.0 - y;
+      const Vec3 p_robot{std::cos(yaw) * px + std::sin(yaw) * py,
+                         -std::sin(yaw) * px + std::cos(yaw) * py, 0.0};
+      double u, w;
+      if (!project_robot_point(cam, p_robot, u, w)) continue;
+      if (u < 0 || u > cam.intrinsics.width_px - 1 || w < 0 || w > cam.intrinsics.height_px - 1)
+        continue;
+      points.push_back({u, w, 1.0});
+    }
+    const RowFit fit = fit_row_line(points);
+    if (!fit.ok) {
+      out.lost = true;
+      return out;
+    }
+    ControlInput in;
+    in.feature = row_feature_from_line(fit.a_px, fit.b, cam.intrinsics);
+    in.camera = back ? CameraId::kBack : CameraId::kFront;
+    in.camera_setup = cam;
+    in.v_ref_mps = v;
+    in.max_yaw_rate_radps = 2.0;
+    in.stamp_s = tick * dt;
+    const VelocityCommand cmd = controller.compute(in);
+    x += cmd.v_mps * std::cos(yaw) * dt;
+    y += cmd.v_mps * std::sin(yaw) * dt;
+    yaw += cmd.omega_radps * dt;
+    out.max_offset_m = std::max(out.max_offset_m, std::abs(y));
+  }
+  out.final_offset_m = y;
+  out.final_yaw_rad = yaw;
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("controllers bring the robot onto the row (kinematic closed loop)", "[controller]") {
+  for (const std::string name : {"ibvs", "pd"}) {
+    auto controller = make_controller(name);
+    for (bool back : {false, true}) {
+      for (double offset : {0.2, -0.2}) {
+        for (double yaw_deg : {15.0, -15.0}) {
+          INFO(name << (back ? " back camera, backward" : " front camera, forward") << " from "
+                    << offset << " m, " << yaw_deg << " deg");
+          const Outcome o = drive(*controller, back, offset, yaw_deg * kDeg);
+          REQUIRE_FALSE(o.lost);
+          CHECK(std::abs(o.final_offset_m) < 0.01);
+          CHECK(std::abs(o.final_yaw_rad) < 1.0 * kDeg);
+          CHECK(o.max_offset_m < 0.5);  // no wild swing onto the neighbouring row
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("controllers clamp the yaw rate to the robot's limit", "[controller]") {
+  for (const std::string name : {"ibvs", "pd"}) {
+    auto controller = make_controller(name);
+    ControlInput in;
+    in.camera_setup = husky_like_camera(false);
+    in.feature.x = 0.6;  // far to the right, leaning
+    in.feature.y = (in.camera_setup.intrinsics.height_px - 1 - in.camera_setup.intrinsics.cy_px) /
+                   in.camera_setup.intrinsics.fy_px;
+    in.feature.theta_rad = 0.5;
+    in.v_ref_mps = 0.5;
+    in.max_yaw_rate_radps = 0.3;
+    const VelocityCommand cmd = controller->compute(in);
+    INFO(name);
+    CHECK(cmd.omega_radps == Approx(-0.3));  // turns right, at the limit
+    CHECK(cmd.v_mps == Approx(0.5));
+  }
+}
+
+TEST_CASE("ibvs assumes its own tilt when told to", "[controller]") {
+  PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
+  auto a = host.create_controller("ibvs");
+  auto b = host.create_controller("ibvs");
+  a->configure(defaults_of(a->parameters()));
+  ParamSet p = defaults_of(b->parameters());
+  p.set("tilt_deg", 60.0);
+  b->configure(p);
+  ControlInput in;
+  in.camera_setup = husky_like_camera(false);
+  in.feature.x = 0.1;
+  in.feature.y = 0.5;
+  in.feature.theta_rad = 0.1;
+  in.max_yaw_rate_radps = 5.0;
+  CHECK(a->compute(in).omega_radps != Approx(b->compute(in).omega_radps));
+}
