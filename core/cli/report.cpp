@@ -1,6 +1,8 @@
 // `cropnav report DIR`: one self-contained report.html (images inlined as data URIs, no
 // scripts, no external files) for a run folder or a sweep folder.
 #include <boost/filesystem.hpp>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -118,6 +120,16 @@ std::string csv_table(const fs::path& csv, size_t max_rows = 2000) {
   return html;
 }
 
+// Numbers with four significant digits; anything else as it is.
+std::string readable(const std::string& value) {
+  char* end = nullptr;
+  const double number = std::strtod(value.c_str(), &end);
+  if (value.empty() || end != value.c_str() + value.size()) return value;
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.4g", number);
+  return buffer;
+}
+
 struct PaperRow {
   const char* key;
   const char* label;
@@ -159,8 +171,8 @@ std::string run_section(const fs::path& dir) {
   for (const auto& row : kPaper) {
     auto it = metrics.find(row.key);
     html += std::string("<tr><td style=\"text-align:left\">") + row.label + "</td><td>" +
-            html_escape(it == metrics.end() ? "–" : it->second) + "</td><td>" + row.paper +
-            "</td></tr>\n";
+            html_escape(it == metrics.end() ? "–" : readable(it->second)) + "</td><td>" +
+            row.paper + "</td></tr>\n";
   }
   html += "</table>\n";
   std::vector<fs::path> images;

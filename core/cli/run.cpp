@@ -20,6 +20,8 @@
 #include "cropnav/core/host.hpp"
 #include "cropnav/core/navigation.hpp"
 #include "cropnav/core/trajectory.hpp"
+#include "nav_overlay.hpp"
+#include "run_plots.hpp"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -68,6 +70,7 @@ double clamp_step(double target, double previous, double max_step) {
 
 struct RunOptions {
   bool quiet = false;
+  RunImagery* imagery = nullptr;  // camera key frames and video; null: none
 };
 
 /// The control loop. Fills `record`; returns the stop reason, sets `finished`.
@@ -102,11 +105,15 @@ std::string control_loop(const Scenario& sc, const RunOptions& options, Navigati
   auto last_progress = wall_start;
   const double t0_s = backend.now_s();
   DetectOptions detect_options;
+  RunImagery* imagery = options.imagery && options.imagery->active() ? options.imagery : nullptr;
+  detect_options.want_mask = imagery != nullptr;  // the overlays show the vegetation mask
+  const double window_width_m = NavigationConfig::from_params(sc.navigation).window_width_m;
   const DetectionSource source = [&](CameraId camera, Detections& out) {
     out.clear();
     ImageView frame;
     if (!backend.grab(camera, frame)) return false;
     detector.detect(frame, detect_options, out);
+    if (imagery) imagery->on_frame(camera, frame, out);
     return true;
   };
 
@@ -120,6 +127,13 @@ std::string control_loop(const Scenario& sc, const RunOptions& options, Navigati
       break;
     }
     const NavigationOutput o = nav.update(t_s, source);
+    if (imagery) {
+      imagery->on_tick(t_s, o, nav, window_width_m);
+      if (!imagery->active()) {
+        imagery = nullptr;  // every key frame saved and no video: stop copying frames
+        detect_options.want_mask = false;
+      }
+    }
     TrajectorySample sample;
     sample.t_s = t_s;
     Pose3 pose;
@@ -246,19 +260,25 @@ int run_command(const std::vector<std::string>& args) {
   std::string scenario_path, out_dir;
   std::vector<std::string> sets;
   long long seed = -1;
-  bool quiet = false;
+  bool quiet = false, no_pictures = false;
+  std::string video_path;
   options.add_options()                                                                           //
       ("scenario", po::value(&scenario_path), "scenario YAML (default: the paper's test field)")  //
       ("out", po::value(&out_dir), "output folder (default: out/<scenario name>)")                //
       ("set", po::value(&sets)->composing(), "override a key: --set a.b.c=value (repeatable)")    //
       ("seed", po::value(&seed), "seed of the world (same as --set run.seed=N)")                  //
-      ("quiet", po::bool_switch(&quiet), "no progress line and no summary table");
+      ("quiet", po::bool_switch(&quiet), "no progress line and no summary table")                 //
+      ("video", po::value(&video_path)->implicit_value("camera.avi"),
+       "also write the camera overlay stream as an MJPEG video (default DIR/camera.avi)")  //
+      ("no-pictures", po::bool_switch(&no_pictures),
+       "skip trajectory.png, signals.png and the camera_*.png key frames");
   po::positional_options_description positional;
   positional.add("scenario", 1);
   po::variables_map vm;
   int exit_code = kExitOk;
   const std::string usage =
-      "cropnav run [SCENARIO] [--out DIR] [--set KEY=VALUE]... [--seed N] [--quiet]";
+      "cropnav run [SCENARIO] [--out DIR] [--set KEY=VALUE]... [--seed N] [--quiet] "
+      "[--video [FILE]] [--no-pictures]";
   if (!parse_command_line(args, options, positional, usage, vm, exit_code)) return exit_code;
 
   return run_guarded("run", [&]() -> int {
@@ -285,8 +305,13 @@ int run_command(const std::vector<std::string>& args) {
     bool finished = false;
     double wall_s = 0.0;
     std::string reason;
+    if (!video_path.empty() && fs::path(video_path).is_relative() &&
+        !fs::path(video_path).has_parent_path()) {
+      video_path = (fs::path(out_dir) / video_path).string();  // a bare name goes into DIR
+    }
+    RunImagery imagery(out_dir, !no_pictures, video_path, sc.run.get_double("control_rate_hz"));
     try {
-      reason = control_loop(sc, RunOptions{quiet}, nav, record, finished, wall_s);
+      reason = control_loop(sc, RunOptions{quiet, &imagery}, nav, record, finished, wall_s);
     } catch (const std::exception& e) {
       // A plugin failed mid-run: still write what we have, with the reason.
       reason = std::string("error: ") + e.what();
@@ -321,6 +346,15 @@ int run_command(const std::vector<std::string>& args) {
       log << std::fixed << std::setprecision(2) << "t=" << t_end << "s stop: " << reason << "\n";
       if (!log) throw std::runtime_error("cannot write events.log in '" + out_dir + "'");
     }
+    std::string picture_warnings = imagery.finish();
+    if (!no_pictures) {
+      std::string warning;
+      if (!write_run_plots(out_dir, record, truth, EvaluatorOptions{}.cover_radius_m, warning)) {
+        picture_warnings += warning;
+      }
+    }
+    if (!picture_warnings.empty())
+      std::cerr << "cropnav run: warning: " << picture_warnings << "\n";
     if (!quiet) {
       print_summary(m, truth != nullptr, std::cout);
       std::cout << "  results in " << out_dir << "\n";

@@ -154,6 +154,10 @@ std::string signals_script(const std::string& png, const RunRecord& record) {
        << ", graph 1 behind fillcolor rgb '" << kStateShade[seg.state]
        << "' fillstyle solid 1.0 noborder\n";
   }
+  const double t0_s = record.samples.front().t_s, t1_s = record.samples.back().t_s;
+  // Fixed margins and range so the three panels share one time axis.
+  gp << "set lmargin 12\nset rmargin 20\nset xrange [" << t0_s << ":" << std::max(t1_s, t0_s + 1e-3)
+     << "]\n";
   gp << "set multiplot layout 3,1 title 'control signals; shading: navigation state'\n"
      << "set ylabel 'omega (rad/s)'\nplot $SIG using 1:2 with lines lc rgb '#000000' title 'omega'";
   for (int s = 0; s < 4; ++s) {

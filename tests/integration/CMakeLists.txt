@@ -5,6 +5,11 @@ cropnav_add_test(test_run_end_to_end SOURCES test_run_tiny.cpp)
 add_dependencies(test_run_end_to_end cropnav cropnav_backend_sim cropnav_detector_exg
                  cropnav_controller_ibvs cropnav_robot_husky)
 
+# --- experiments (issue 6): sweeps of real runs, reports ---------------------------------------
+cropnav_add_test(test_experiments SOURCES test_experiments.cpp)
+add_dependencies(test_experiments cropnav cropnav_backend_sim cropnav_detector_exg
+                 cropnav_controller_ibvs cropnav_robot_husky)
+
 # --- issue 7 (ros1 backend, bag recording and replay): real rosmaster on loopback -----------
 # CROPNAV_HAVE_ROS1 is set by plugins/ros1 when Debian's ROS 1 packages are installed.
 if(CROPNAV_HAVE_ROS1 AND TARGET cropnav_backend_ros1)

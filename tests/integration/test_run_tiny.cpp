@@ -51,6 +51,14 @@ TEST_CASE("cropnav run: the tiny field is completed, every row visited", "[integ
   const std::string config = slurp(out / "config.yaml");
   CHECK(config.find("navigation:") != std::string::npos);
   CHECK(config.find("controller:") != std::string::npos);
+  // The pictures of a run (issue 6): plots and the camera key frames, as PNG files.
+  for (const char* png :
+       {"trajectory.png", "signals.png", "camera_1_follow_row.png", "camera_2_row_end.png",
+        "camera_3_exit_row.png", "camera_4_window_shift.png"}) {
+    INFO(png);
+    REQUIRE(fs::exists(out / png));
+    CHECK(slurp(out / png).substr(1, 3) == "PNG");
+  }
 }
 
 TEST_CASE("cropnav run: a time limit stops the run with a non-zero exit", "[integration]") {
