@@ -15,6 +15,7 @@
 #include <limits>
 #include <sstream>
 
+#include "bag_recorder.hpp"
 #include "command.hpp"
 #include "cropnav/core/evaluator.hpp"
 #include "cropnav/core/host.hpp"
@@ -70,7 +71,8 @@ double clamp_step(double target, double previous, double max_step) {
 
 struct RunOptions {
   bool quiet = false;
-  RunImagery* imagery = nullptr;  // camera key frames and video; null: none
+  RunImagery* imagery = nullptr;    // camera key frames and video; null: none
+  BagRecorder* recorder = nullptr;  // --record: the run as a ROS bag; null: none
 };
 
 /// The control loop. Fills `record`; returns the stop reason, sets `finished`.
@@ -112,6 +114,7 @@ std::string control_loop(const Scenario& sc, const RunOptions& options, Navigati
     out.clear();
     ImageView frame;
     if (!backend.grab(camera, frame)) return false;
+    if (options.recorder) options.recorder->on_frame(camera, frame);
     detector.detect(frame, detect_options, out);
     if (imagery) imagery->on_frame(camera, frame, out);
     return true;
@@ -181,6 +184,7 @@ std::string control_loop(const Scenario& sc, const RunOptions& options, Navigati
         clamp_step(command.omega_radps, last.omega_radps, desc.max_yaw_accel_radps2 * dt_s);
     last = command;
     backend.command(command);
+    if (options.recorder) options.recorder->end_tick(t_s, backend, command, o, nav.events());
     nav.on_command(command, dt_s);
 
     sample.v_mps = command.v_mps;
@@ -261,13 +265,14 @@ int run_command(const std::vector<std::string>& args) {
   std::vector<std::string> sets;
   long long seed = -1;
   bool quiet = false, no_pictures = false;
-  std::string video_path;
+  std::string video_path, record_path;
   options.add_options()                                                                           //
       ("scenario", po::value(&scenario_path), "scenario YAML (default: the paper's test field)")  //
       ("out", po::value(&out_dir), "output folder (default: out/<scenario name>)")                //
       ("set", po::value(&sets)->composing(), "override a key: --set a.b.c=value (repeatable)")    //
       ("seed", po::value(&seed), "seed of the world (same as --set run.seed=N)")                  //
       ("quiet", po::bool_switch(&quiet), "no progress line and no summary table")                 //
+      ("record", po::value(&record_path), "also write the run as a ROS bag (FILE.bag)")           //
       ("video", po::value(&video_path)->implicit_value("camera.avi"),
        "also write the camera overlay stream as an MJPEG video (default DIR/camera.avi)")  //
       ("no-pictures", po::bool_switch(&no_pictures),
@@ -278,7 +283,7 @@ int run_command(const std::vector<std::string>& args) {
   int exit_code = kExitOk;
   const std::string usage =
       "cropnav run [SCENARIO] [--out DIR] [--set KEY=VALUE]... [--seed N] [--quiet] "
-      "[--video [FILE]] [--no-pictures]";
+      "[--video [FILE]] [--no-pictures] [--record FILE.bag]";
   if (!parse_command_line(args, options, positional, usage, vm, exit_code)) return exit_code;
 
   return run_guarded("run", [&]() -> int {
@@ -298,6 +303,12 @@ int run_command(const std::vector<std::string>& args) {
       throw std::runtime_error("cannot create --out folder '" + out_dir + "': " + ec.message());
     write_file(fs::path(out_dir) / "config.yaml", sc.effective_yaml);
 
+    std::unique_ptr<BagRecorder> recorder;
+    if (!record_path.empty()) {
+      if (!bag_support_available())
+        throw ConfigError("--record " + record_path + ": this cropnav was built without ROS 1");
+      recorder = std::make_unique<BagRecorder>(record_path, sc);
+    }
     RunRecord record;
     const RobotDescription desc = sc.robot_plugin->describe();
     Navigation nav(NavigationConfig::from_params(sc.navigation), desc.front_camera,
@@ -311,7 +322,8 @@ int run_command(const std::vector<std::string>& args) {
     }
     RunImagery imagery(out_dir, !no_pictures, video_path, sc.run.get_double("control_rate_hz"));
     try {
-      reason = control_loop(sc, RunOptions{quiet, &imagery}, nav, record, finished, wall_s);
+      reason = control_loop(sc, RunOptions{quiet, &imagery, recorder.get()}, nav, record, finished,
+                            wall_s);
     } catch (const std::exception& e) {
       // A plugin failed mid-run: still write what we have, with the reason.
       reason = std::string("error: ") + e.what();
@@ -319,6 +331,7 @@ int run_command(const std::vector<std::string>& args) {
       sc.backend_plugin->stop();
     }
 
+    if (recorder) recorder->close();
     const GroundTruth* truth = sc.backend_plugin->ground_truth();
     RunMetrics m = truth ? evaluate_run(*truth, record) : RunMetrics{};
     if (!truth && !record.samples.empty())

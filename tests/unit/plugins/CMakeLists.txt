@@ -3,3 +3,8 @@
 cropnav_add_test(test_ibvs_interaction SOURCES test_ibvs_interaction.cpp LIBS cropnav_ibvs_law)
 cropnav_add_test(test_controller_closed_loop SOURCES test_controller_closed_loop.cpp)
 add_dependencies(test_controller_closed_loop cropnav_controller_ibvs cropnav_controller_pd)
+
+# plugins/ros1 (issue 7): its own folder, added when present.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ros1/CMakeLists.txt)
+  add_subdirectory(ros1)
+endif()

@@ -1,0 +1,558 @@
+// Backend plugin 'ros1': the real robot over ROS 1 topics. Camera frames come from two
+// sensor_msgs/Image topics, velocity commands go out as geometry_msgs/Twist. A watchdog thread
+// enforces the safety rules independently of the control loop (which may be busy in a
+// detector): zero velocity while the primary camera's images are stale, while the e-stop is
+// engaged, after a signal, after a fatal error and on shutdown.
+#include <geometry_msgs/Twist.h>
+#include <pthread.h>
+#include <ros/ros.h>
+#include <sched.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <signal.h>
+#include <std_msgs/Bool.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "cropnav/core/plugin.hpp"
+#include "cropnav/ros1/image_conversion.hpp"
+
+namespace cropnav::ros1 {
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+// Set by the signal handler; read by the watchdog and step(). A plain flag is all a signal
+// handler may touch.
+std::atomic<int> g_signal{0};
+void on_signal(int signal_number) { g_signal.store(signal_number); }
+
+struct Camera {
+  std::string topic;
+  std::string info_topic;
+  std::unique_ptr<IntrinsicsMapper> mapper;
+  ros::Subscriber image_sub, info_sub;
+  // Latest message and when it arrived (backend clock, s); guarded by Ros1Backend::mutex_.
+  sensor_msgs::ImageConstPtr latest;
+  double arrival_s = -1.0;
+  std::uint64_t received = 0;
+  // The converted frame handed out by grab(), and which message it came from.
+  sensor_msgs::ImageConstPtr converted_from;
+  Image frame;
+};
+
+class Ros1Backend final : public Backend {
+ public:
+  ~Ros1Backend() override { stop(); }
+
+  ParamSpecs parameters() const override {
+    return {
+        ParamSpec::String("front_topic", "/front/image_raw",
+                          "sensor_msgs/Image topic of the front camera"),
+        ParamSpec::String("back_topic", "/back/image_raw",
+                          "sensor_msgs/Image topic of the back camera"),
+        ParamSpec::String("front_camera_info_topic", "/front/camera_info",
+                          "sensor_msgs/CameraInfo of the front camera, used when published; "
+                          "empty: ignore"),
+        ParamSpec::String("back_camera_info_topic", "/back/camera_info",
+                          "sensor_msgs/CameraInfo of the back camera; empty: ignore"),
+        ParamSpec::String("cmd_vel_topic", "/cmd_vel", "geometry_msgs/Twist output topic"),
+        ParamSpec::String("estop_topic", "/estop",
+                          "std_msgs/Bool e-stop: true forces zero velocity until false; "
+                          "empty: none"),
+        ParamSpec::Double("image_timeout_s", 0.25, "s", 0.01, 10.0,
+                          "watchdog: zero velocity when the primary camera's newest image is "
+                          "older than this"),
+        ParamSpec::Double("image_lost_timeout_s", 30.0, "s", 0.1, 3600.0,
+                          "end the run when the primary camera sent nothing for this long"),
+        ParamSpec::Double("command_timeout_s", 0.5, "s", 0.05, 10.0,
+                          "watchdog: zero velocity when the control loop sent no command for "
+                          "this long (a plugin stuck)"),
+        ParamSpec::Double("startup_timeout_s", 10.0, "s", 0.1, 600.0,
+                          "wait this long for the first front image, then fail naming the topic"),
+        ParamSpec::Double("master_timeout_s", 5.0, "s", 0.1, 600.0,
+                          "wait this long for the ROS master at start, then fail"),
+        ParamSpec::Double("master_lost_timeout_s", 1.0, "s", 0.1, 60.0,
+                          "stop the run when the ROS master has been unreachable this long"),
+        ParamSpec::String("node_name", "cropnav", "ROS node name"),
+        ParamSpec::String("master_uri", "",
+                          "ROS master URI; empty: the ROS_MASTER_URI environment variable"),
+        ParamSpec::Bool("require_back_camera", false,
+                        "fail at start when the back camera topic has no publisher"),
+    };
+  }
+
+  void configure(const ParamSet& p) override {
+    cameras_[0].topic = p.get_string("front_topic");
+    cameras_[1].topic = p.get_string("back_topic");
+    cameras_[0].info_topic = p.get_string("front_camera_info_topic");
+    cameras_[1].info_topic = p.get_string("back_camera_info_topic");
+    cmd_vel_topic_ = p.get_string("cmd_vel_topic");
+    estop_topic_ = p.get_string("estop_topic");
+    image_timeout_s_ = p.get_double("image_timeout_s");
+    command_timeout_s_ = p.get_double("command_timeout_s");
+    image_lost_timeout_s_ = p.get_double("image_lost_timeout_s");
+    startup_timeout_s_ = p.get_double("startup_timeout_s");
+    master_timeout_s_ = p.get_double("master_timeout_s");
+    master_lost_timeout_s_ = p.get_double("master_lost_timeout_s");
+    node_name_ = p.get_string("node_name");
+    master_uri_ = p.get_string("master_uri");
+    require_back_camera_ = p.get_bool("require_back_camera");
+    for (const Camera& c : cameras_) {
+      if (c.topic.empty()) throw std::invalid_argument("camera topics must not be empty");
+    }
+    if (cmd_vel_topic_.empty()) throw std::invalid_argument("cmd_vel_topic must not be empty");
+    if (node_name_.empty() || node_name_.find('/') != std::string::npos) {
+      throw std::invalid_argument("node_name '" + node_name_ + "' must be a plain ROS name");
+    }
+  }
+
+  void start(const Robot& robot, const ParamSet& /*world*/, std::uint64_t /*seed*/) override {
+    const RobotDescription description = robot.describe();
+    cameras_[0].mapper = std::make_unique<IntrinsicsMapper>(description.front_camera.intrinsics);
+    cameras_[1].mapper = std::make_unique<IntrinsicsMapper>(description.back_camera.intrinsics);
+    t0_ = SteadyClock::now();
+    try {
+      start_ros();
+    } catch (...) {
+      stop();
+      throw;
+    }
+  }
+
+  // The run's clock stops while the loop is held (no images, e-stop): the navigation must not
+  // believe the robot drove on while it stood still.
+  double now_s() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return wall_s() - held_s_;
+  }
+
+  bool grab(CameraId id, ImageView& frame) override {
+    Camera& camera = cameras_[static_cast<int>(id)];
+    std::unique_lock<std::mutex> lock(mutex_);
+    // The first camera asked for after a step is the primary one the watchdog guards. While
+    // it has no fresh image or the e-stop is engaged the loop waits here (the watchdog holds
+    // the robot at zero), so the navigation resumes where it was instead of taking missing
+    // frames for the end of the row.
+    if (!grabbed_since_step_) {
+      primary_ = static_cast<int>(id);
+      grabbed_since_step_ = true;
+      const double wait_start_s = wall_s();
+      while (fatal_.empty() && !stopping_ && g_signal.load() == 0 &&
+             (estop_ || !fresh_locked(camera))) {
+        // An engaged e-stop waits for the operator; a silent camera only so long.
+        if (!estop_ && wall_s() - wait_start_s > image_lost_timeout_s_) {
+          fail_locked("no image on " + camera.topic + " for " + format_s(image_lost_timeout_s_) +
+                      " (camera or driver stopped?)");
+          break;
+        }
+        wake_.wait_for(lock, std::chrono::milliseconds(10));
+      }
+      const double held_now_s = wall_s() - wait_start_s;
+      held_s_ += held_now_s;
+      // The loop was waiting here, not stuck: do not report it as a missing command.
+      if (held_now_s > 0.0) last_command_s_ = wall_s();
+    }
+    if (!fresh_locked(camera) || !fatal_.empty()) return false;
+    const sensor_msgs::ImageConstPtr message = camera.latest;
+    const double arrival_s = camera.arrival_s - held_s_;
+    // Converted under the lock: the camera_info callback may swap the mapper's calibration
+    // (a copy or remap of one frame, a few milliseconds at most).
+    if (message != camera.converted_from) {
+      Image raw;
+      std::string error =
+          convert_image(RawImage{message->encoding, static_cast<int>(message->width),
+                                 static_cast<int>(message->height), static_cast<int>(message->step),
+                                 message->data.data(), message->data.size()},
+                        raw);
+      if (error.empty()) error = camera.mapper->map(raw, camera.frame);
+      if (!error.empty()) {
+        fail_locked(std::string(to_string(id)) + " camera " + camera.topic + ": " + error);
+        return false;
+      }
+      camera.frame.stamp_s = arrival_s;
+      camera.converted_from = message;
+    }
+    frame = camera.frame.view();
+    return true;
+  }
+
+  void command(const VelocityCommand& command) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_command_ = command;
+    last_command_s_ = wall_s();
+    commanded_ = true;
+    const std::string hold = hold_reason_locked();
+    publish_locked(hold.empty() ? command : VelocityCommand{});
+  }
+
+  bool step(double dt_s) override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      grabbed_since_step_ = false;
+    }
+    // Wall-clock pacing: wake at fixed deadlines; after an overrun start again from now
+    // instead of bursting to catch up.
+    const auto period =
+        std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(dt_s));
+    next_deadline_ = std::max(next_deadline_ + period, SteadyClock::now());
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait_until(lock, next_deadline_, [&] { return !fatal_.empty(); });
+    return fatal_.empty();
+  }
+
+  double wall_s() const { return std::chrono::duration<double>(SteadyClock::now() - t0_).count(); }
+  bool fresh_locked(const Camera& camera) const {
+    return camera.latest && wall_s() - camera.arrival_s <= image_timeout_s_;
+  }
+
+  std::string why() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return fatal_;
+  }
+
+  void stop() override {
+    restore_signals();
+    if (!ros_started_) return;
+    ros_started_ = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopping_ = true;
+      publish_locked(VelocityCommand{});
+    }
+    wake_.notify_all();
+    if (watchdog_.joinable()) watchdog_.join();
+    if (master_monitor_.joinable()) master_monitor_.join();
+    // roscpp sends asynchronously: give the zero Twist time to leave before the node goes.
+    for (int i = 0; i < 3; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      std::lock_guard<std::mutex> lock(mutex_);
+      publish_locked(VelocityCommand{});
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (spinner_) spinner_->stop();
+    spinner_.reset();
+    for (Camera& c : cameras_) {
+      c.image_sub.shutdown();
+      c.info_sub.shutdown();
+    }
+    estop_sub_.shutdown();
+    cmd_pub_.shutdown();
+    node_.reset();
+    ros::shutdown();
+  }
+
+ private:
+  void start_ros() {
+    ros::M_string remappings;
+    if (!master_uri_.empty()) remappings["__master"] = master_uri_;
+    if (!ros::isInitialized()) {
+      // Our own signal handling: roscpp's would shut the node down before the zero Twist.
+      ros::init(remappings, node_name_, ros::init_options::NoSigintHandler);
+    }
+    install_signals();
+    const auto master_deadline =
+        SteadyClock::now() + std::chrono::duration<double>(master_timeout_s_);
+    while (!ros::master::check()) {
+      if (SteadyClock::now() > master_deadline || g_signal.load() != 0) {
+        std::ostringstream why;
+        why << "ros1 backend: no ROS master at " << ros::master::getURI() << " after "
+            << master_timeout_s_
+            << " s (start roscore, or set ROS_MASTER_URI or backend.params.master_uri)";
+        throw std::runtime_error(why.str());
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    // From here on a vanished master must not block us forever inside roscpp.
+    ros::master::setRetryTimeout(ros::WallDuration(master_lost_timeout_s_));
+    node_ = std::make_unique<ros::NodeHandle>();
+    ros_started_ = true;
+    cmd_pub_ = node_->advertise<geometry_msgs::Twist>(cmd_vel_topic_, 10);
+    for (int i = 0; i < 2; ++i) {
+      Camera& c = cameras_[i];
+      c.image_sub = node_->subscribe<sensor_msgs::Image>(
+          c.topic, 2, [this, i](const sensor_msgs::ImageConstPtr& m) { on_image(i, m); },
+          ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+      if (!c.info_topic.empty()) {
+        c.info_sub = node_->subscribe<sensor_msgs::CameraInfo>(
+            c.info_topic, 1,
+            [this, i](const sensor_msgs::CameraInfoConstPtr& m) { on_camera_info(i, m); });
+      }
+    }
+    if (!estop_topic_.empty()) {
+      estop_sub_ = node_->subscribe<std_msgs::Bool>(
+          estop_topic_, 10, [this](const std_msgs::BoolConstPtr& m) { on_estop(m->data); });
+    }
+    spinner_ = std::make_unique<ros::AsyncSpinner>(2);
+    spinner_->start();
+    last_command_s_ = wall_s();
+    watchdog_ = std::thread([this] { watchdog_loop(); });
+    master_monitor_ = std::thread([this] { master_loop(); });
+    wait_for_first_image();
+    {
+      // The run's clock starts with the first image, not with the wait for it.
+      std::lock_guard<std::mutex> lock(mutex_);
+      held_s_ = wall_s();
+    }
+    next_deadline_ = SteadyClock::now();
+  }
+
+  void wait_for_first_image() {
+    const auto deadline = SteadyClock::now() + std::chrono::duration<double>(startup_timeout_s_);
+    while (true) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!fatal_.empty()) throw std::runtime_error("ros1 backend: " + fatal_);
+        if (cameras_[0].latest) break;
+      }
+      if (SteadyClock::now() > deadline) {
+        throw std::runtime_error("ros1 backend: no image on " + cameras_[0].topic + " within " +
+                                 format_s(startup_timeout_s_) + " (" +
+                                 describe_topic(cameras_[0].topic) + ")");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    // A first frame that can not be used (wrong encoding or size) is a configuration error.
+    ImageView view;
+    if (!grab(CameraId::kFront, view)) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      throw std::runtime_error("ros1 backend: " +
+                               (fatal_.empty() ? std::string("front camera stopped") : fatal_));
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      grabbed_since_step_ = false;
+    }
+    const std::string back = describe_topic(cameras_[1].topic);
+    if (back.rfind("no publisher", 0) == 0) {
+      if (require_back_camera_) throw std::runtime_error("ros1 backend: back camera: " + back);
+      std::fprintf(stderr, "ros1 backend: warning: back camera %s: %s; row changes need it\n",
+                   cameras_[1].topic.c_str(), back.c_str());
+    }
+  }
+
+  // What the master knows about a topic, for error messages.
+  std::string describe_topic(const std::string& topic) const {
+    ros::master::V_TopicInfo topics;
+    if (!ros::master::getTopics(topics)) return "the ROS master did not answer";
+    const std::string resolved = ros::names::resolve(topic);
+    std::string image_topics;
+    for (const auto& t : topics) {
+      if (t.name == resolved) {
+        if (t.datatype != "sensor_msgs/Image") {
+          return "topic " + resolved + " has type " + t.datatype + ", expected sensor_msgs/Image";
+        }
+        return "topic " + resolved + " is advertised but sent nothing";
+      }
+      if (t.datatype == "sensor_msgs/Image")
+        image_topics += (image_topics.empty() ? "" : ", ") + t.name;
+    }
+    return "no publisher on " + resolved + "; image topics on the master: " +
+           (image_topics.empty() ? std::string("none") : image_topics) +
+           " (set backend.params.front_topic/back_topic to remap)";
+  }
+
+  static std::string format_s(double s) {
+    std::ostringstream out;
+    out << s << " s";
+    return out.str();
+  }
+
+  void on_image(int camera, const sensor_msgs::ImageConstPtr& message) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Camera& c = cameras_[camera];
+    c.latest = message;
+    c.arrival_s = wall_s();
+    ++c.received;
+    wake_.notify_all();
+  }
+
+  void on_camera_info(int camera, const sensor_msgs::CameraInfoConstPtr& m) {
+    RawCameraInfo info;
+    info.width = static_cast<int>(m->width);
+    info.height = static_cast<int>(m->height);
+    info.distortion_model = m->distortion_model;
+    info.D = m->D;
+    std::copy(m->K.begin(), m->K.end(), info.K);
+    Camera& c = cameras_[camera];
+    // grab() reads the mapper from the control thread: swap calibrations under the lock.
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string error = c.mapper->set_camera_info(info);
+    if (!error.empty()) fail_locked(c.info_topic + ": " + error);
+    c.converted_from.reset();
+  }
+
+  void on_estop(bool engaged) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (engaged != estop_) {
+      std::fprintf(stderr, "ros1 backend: e-stop %s (%s)\n", engaged ? "ENGAGED" : "released",
+                   estop_topic_.c_str());
+    }
+    estop_ = engaged;
+    if (engaged) publish_locked(VelocityCommand{});
+    wake_.notify_all();
+  }
+
+  // Why the robot must stand still right now ("" when it may move). Caller holds mutex_.
+  std::string hold_reason_locked() const {
+    if (stopping_) return "stopping";
+    if (!fatal_.empty()) return fatal_;
+    if (g_signal.load() != 0) return "signal";
+    if (estop_) return "e-stop";
+    const Camera& primary = cameras_[primary_];
+    if (!fresh_locked(primary)) {
+      return "no image on " + primary.topic + " for " + format_s(image_timeout_s_);
+    }
+    if (wall_s() - last_command_s_ > command_timeout_s_) {
+      return "no command from the control loop for " + format_s(command_timeout_s_);
+    }
+    return {};
+  }
+
+  void publish_locked(const VelocityCommand& command) {
+    if (!cmd_pub_) return;
+    geometry_msgs::Twist twist;
+    twist.linear.x = command.v_mps;
+    twist.angular.z = command.omega_radps;
+    cmd_pub_.publish(twist);
+    last_published_ = command;
+    last_publish_s_ = wall_s();
+  }
+
+  void fail(const std::string& why) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fail_locked(why);
+  }
+  void fail_locked(const std::string& why) {
+    if (fatal_.empty()) fatal_ = why;
+    publish_locked(VelocityCommand{});
+    wake_.notify_all();
+  }
+
+  // Runs every 10 ms: sends zero while a hold reason exists (repeated at 10 Hz, so drivers
+  // with their own cmd_vel timeout stay stopped too), and reports holds as they start and end.
+  void watchdog_loop() {
+    // Best effort: a real-time priority keeps the zero Twist on time on a loaded robot PC;
+    // without the privilege it runs as a normal thread.
+    sched_param priority{};
+    priority.sched_priority = 10;
+    pthread_setschedparam(pthread_self(), SCHED_FIFO, &priority);
+    std::string holding;
+    while (true) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (stopping_) return;
+        if (const int signal_number = g_signal.load(); signal_number != 0 && fatal_.empty()) {
+          fail_locked(std::string("interrupted by ") +
+                      (signal_number == SIGINT ? "SIGINT (Ctrl-C)" : "SIGTERM"));
+        }
+        const std::string reason = hold_reason_locked();
+        const bool moving = last_published_.v_mps != 0.0 || last_published_.omega_radps != 0.0;
+        if (!reason.empty() && (moving || wall_s() - last_publish_s_ > 0.1)) {
+          publish_locked(VelocityCommand{});
+        }
+        // Holds before the loop's first command (waiting for the first image) are not news.
+        if (reason != holding && commanded_) {
+          if (!reason.empty() && reason != "e-stop") {
+            std::fprintf(stderr, "ros1 backend: watchdog: %s: holding zero velocity\n",
+                         reason.c_str());
+          } else if (reason.empty()) {
+            std::fprintf(stderr, "ros1 backend: watchdog: resumed\n");
+          }
+          holding = reason;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+
+  // The master is not needed for running topics, but its loss means a broken setup:
+  // report it and stop instead of discovering it at the next registration (a hang).
+  void master_loop() {
+    double unreachable_since_s = -1.0;
+    while (true) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (stopping_) return;
+      }
+      const bool ok = ros::master::check();
+      const double now = wall_s();
+      if (ok) {
+        unreachable_since_s = -1.0;
+      } else if (unreachable_since_s < 0.0) {
+        unreachable_since_s = now;
+      } else if (now - unreachable_since_s >= master_lost_timeout_s_) {
+        fail("lost the ROS master at " + ros::master::getURI() + " (unreachable for " +
+             format_s(master_lost_timeout_s_) + ")");
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+
+  void install_signals() {
+    g_signal.store(0);
+    struct sigaction action {};
+    action.sa_handler = on_signal;
+    sigemptyset(&action.sa_mask);
+    // A second Ctrl-C gets the default action: a way out if shutdown itself hangs.
+    action.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &action, &old_sigint_);
+    sigaction(SIGTERM, &action, &old_sigterm_);
+    signals_installed_ = true;
+  }
+  void restore_signals() {
+    if (!signals_installed_) return;
+    sigaction(SIGINT, &old_sigint_, nullptr);
+    sigaction(SIGTERM, &old_sigterm_, nullptr);
+    signals_installed_ = false;
+  }
+
+  // Parameters
+  std::string cmd_vel_topic_, estop_topic_, node_name_, master_uri_;
+  double image_timeout_s_ = 0.25, command_timeout_s_ = 0.5, startup_timeout_s_ = 10.0;
+  double image_lost_timeout_s_ = 30.0;
+  double master_timeout_s_ = 5.0, master_lost_timeout_s_ = 1.0;
+  bool require_back_camera_ = false;
+
+  // State shared with the ROS callbacks and the watchdog (guarded by mutex_).
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  Camera cameras_[2];
+  int primary_ = 0;
+  bool grabbed_since_step_ = false;
+  bool estop_ = false;
+  bool commanded_ = false;  // command() was called at least once
+  bool stopping_ = false;
+  std::string fatal_;
+  VelocityCommand last_command_, last_published_;
+  double last_command_s_ = 0.0, last_publish_s_ = -1.0;  // wall_s()
+  double held_s_ = 0.0;  // time the loop spent held in grab(), excluded from now_s()
+
+  SteadyClock::time_point t0_ = SteadyClock::now();
+  SteadyClock::time_point next_deadline_;
+  bool ros_started_ = false;
+  std::unique_ptr<ros::NodeHandle> node_;
+  std::unique_ptr<ros::AsyncSpinner> spinner_;
+  ros::Publisher cmd_pub_;
+  ros::Subscriber estop_sub_;
+  std::thread watchdog_, master_monitor_;
+  bool signals_installed_ = false;
+  struct sigaction old_sigint_ {
+  }, old_sigterm_{};
+};
+
+}  // namespace
+}  // namespace cropnav::ros1
+
+CROPNAV_EXPORT_PLUGIN(backend, "ros1", cropnav::ros1::Ros1Backend,
+                      "real robot over ROS 1: Image topics in, Twist on /cmd_vel out, watchdog");
