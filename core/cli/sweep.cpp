@@ -12,7 +12,9 @@
 //     # the scenario itself can be an axis
 //   paper_range: [62, 80]                     # optional: shaded on the plots (paper: 100 %)
 //   x_label: "actual camera tilt (deg)"       # optional
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -522,7 +524,7 @@ void write_sweep_outputs(const SweepSpec& spec, const std::vector<RunSpec>& runs
            << spec.paper_range[1]
            << ", graph 1 behind fillcolor rgb '#dde8f5' fillstyle solid 1.0 noborder\n"
            << "set label 1 'paper: 100 % rows' at " << spec.paper_range[0]
-           << ", graph 0.95 offset 0.5,0\n";
+           << ", graph 0.06 offset 0.5,0\n";
       }
       // One series per combination of the other axes: lines of "x mean".
       std::vector<std::string> series_order;
@@ -595,6 +597,13 @@ int sweep_command(const std::vector<std::string>& args) {
     const SweepSpec spec = load_sweep(sweep_file);
     if (out_dir.empty()) out_dir = "out/sweeps/" + fs::path(sweep_file).stem().string();
     fs::create_directories(fs::path(out_dir) / "runs");
+    // One sweep per folder: a second one would start the same runs into the same folders.
+    const std::string lock_path = (fs::path(out_dir) / ".sweep.lock").string();
+    const int lock_fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+      throw ConfigError(out_dir + ": another cropnav sweep is writing to this folder (lock " +
+                        lock_path + "); wait for it or choose another --out");
+    }
     const std::vector<RunSpec> runs = expand(spec, out_dir);
     const std::string exe = boost::dll::program_location().string();
 
