@@ -35,8 +35,9 @@ struct CommandRegistrar {
 #define CROPNAV_CONCAT_(a, b) a##b
 #define CROPNAV_CONCAT(a, b) CROPNAV_CONCAT_(a, b)
 /// CROPNAV_COMMAND("name", "summary", function) at namespace scope in a cli/*.cpp file.
-#define CROPNAV_COMMAND(NAME, SUMMARY, FN) \
-  static ::cropnav::cli::CommandRegistrar CROPNAV_CONCAT(cropnav_command_, __LINE__)(NAME, SUMMARY, FN)
+#define CROPNAV_COMMAND(NAME, SUMMARY, FN)                                                 \
+  static ::cropnav::cli::CommandRegistrar CROPNAV_CONCAT(cropnav_command_, __LINE__)(NAME, \
+                                                                                     SUMMARY, FN)
 
 /// Parses `args` with `options` (and positional names), printing `usage` + options for
 /// --help. Returns true when the command should go on; otherwise sets exit_code (0 after

@@ -36,13 +36,7 @@ RobotDescription bonnbot_defaults() {
   d.max_yaw_rate_radps = 1.5;
   d.max_accel_mps2 = 1.0;
   d.max_yaw_accel_radps2 = 3.0;
-  CameraSetup cam;
-  cam.mount = CameraMount{0.5, 0.0, 1.04, 75.0 * M_PI / 180.0, false};
-  cam.intrinsics = CameraIntrinsics::from_hfov(640, 480, 70.0 * M_PI / 180.0);
-  d.front_camera = cam;
-  d.back_camera = cam;
-  d.back_camera.mount.x_m = -0.5;
-  d.back_camera.mount.faces_backward = true;
+  robots::set_mirrored_cameras(d, 0.5, 1.04, 75.0, 70.0);
   return d;
 }
 

@@ -31,13 +31,7 @@ RobotDescription husky_defaults() {
   d.max_yaw_rate_radps = 2.0;
   d.max_accel_mps2 = 1.0;
   d.max_yaw_accel_radps2 = 3.0;
-  CameraSetup cam;
-  cam.mount = CameraMount{0.4, 0.0, 0.7, 75.0 * M_PI / 180.0, false};
-  cam.intrinsics = CameraIntrinsics::from_hfov(640, 480, 70.0 * M_PI / 180.0);
-  d.front_camera = cam;
-  d.back_camera = cam;
-  d.back_camera.mount.x_m = -0.4;
-  d.back_camera.mount.faces_backward = true;
+  robots::set_mirrored_cameras(d, 0.4, 0.7, 75.0, 70.0);
   return d;
 }
 

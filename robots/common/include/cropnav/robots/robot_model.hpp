@@ -62,6 +62,19 @@ inline void add_camera_specs(ParamSpecs& specs, const std::string& prefix,
   }
 }
 
+/// Front camera at (x_m, 0, z_m) looking forward, back camera its mirror image at -x_m
+/// looking backward, both with the same tilt and a 640x480 image of hfov_deg.
+inline void set_mirrored_cameras(RobotDescription& d, double x_m, double z_m, double tilt_deg,
+                                 double hfov_deg) {
+  CameraSetup camera;
+  camera.mount = CameraMount{x_m, 0.0, z_m, tilt_deg * kDegToRad, false};
+  camera.intrinsics = CameraIntrinsics::from_hfov(640, 480, hfov_deg * kDegToRad);
+  d.front_camera = camera;
+  d.back_camera = camera;
+  d.back_camera.mount.x_m = -x_m;
+  d.back_camera.mount.faces_backward = true;
+}
+
 /// Every parameter of a robot plugin, with the defaults taken from `d`.
 inline ParamSpecs robot_specs(const RobotDescription& d) {
   ParamSpecs specs = {
