@@ -222,24 +222,32 @@ void Navigation::on_command(const VelocityCommand& command, double dt_s) {
   anchor_x_m_ = ax;
 }
 
-void Navigation::observe_neighbours(const Selection& sel) {
+bool Navigation::nearest_row_beside(const Selection& sel, double max_side_m, double& side_m) const {
   // Lateral distances of crops beyond the window on the next-row side; the nearest cluster
   // with at least three members is the neighbouring row.
   const double delta = config_.row_spacing_m;
   std::vector<double> d;
   for (const GroundCrop& c : sel.outside) {
     const double side = config_.next_row_side * window_.lateral_of(c.x_m, c.y_m);
-    if (side > 0.5 * config_.window_width_m && side < 2.5 * delta) d.push_back(side);
+    if (side > 0.5 * config_.window_width_m && side < max_side_m) d.push_back(side);
   }
   std::sort(d.begin(), d.end());
   for (size_t i = 0; i < d.size(); ++i) {
     std::vector<double> cluster;
     for (size_t j = i; j < d.size() && d[j] <= d[i] + 0.3 * delta; ++j) cluster.push_back(d[j]);
     if (cluster.size() >= 3) {
-      spacing_sum_m_ += median(cluster);
-      ++spacing_frames_;
-      return;
+      side_m = median(cluster);
+      return true;
     }
+  }
+  return false;
+}
+
+void Navigation::observe_neighbours(const Selection& sel) {
+  double side_m = 0.0;
+  if (nearest_row_beside(sel, 2.5 * config_.row_spacing_m, side_m)) {
+    spacing_sum_m_ += side_m;
+    ++spacing_frames_;
   }
 }
 
@@ -269,6 +277,15 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
 
   switch (state_) {
     case NavState::kEnterRow: {
+      // estimate mode: a shift by a wrong spacing (the neighbour row was out of view while
+      // following, so nothing corrected it) leaves the window beside the new row. A row seen
+      // within one assumed spacing beyond the window is the one to enter: move onto it.
+      double side_m = 0.0;
+      if (!crops && config_.estimate_row_spacing && rows_followed_ > 0 &&
+          nearest_row_beside(sel, config_.row_spacing_m, side_m)) {
+        window_.offset_m += config_.next_row_side * side_m;
+        sel = select(camera_, primary);
+      }
       // A row starts only with enough crops for a line fit, several frames running.
       const bool enough =
           static_cast<int>(sel.inside.size()) >= std::max(2, config_.min_crops_for_fit);

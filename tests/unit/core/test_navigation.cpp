@@ -37,11 +37,12 @@ NavigationConfig test_config() {
 
 /// Detections of a row of ground points y_R = lateral_m seen by camera `cam` (robot frame),
 /// plus optional neighbouring rows.
-Detections row_detections(const CameraSetup& cam, std::vector<double> laterals_m) {
+Detections row_detections(const CameraSetup& cam, std::vector<double> laterals_m,
+                          double max_distance_m = 1.2) {
   Detections d;
   const double sign = cam.mount.faces_backward ? -1.0 : 1.0;
   for (double lateral : laterals_m)
-    for (double dist = 0.2; dist <= 1.2; dist += 0.1) {
+    for (double dist = 0.2; dist <= max_distance_m; dist += 0.1) {
       double u, v;
       if (!project_robot_point(cam, Vec3{sign * dist, lateral, 0.0}, u, v)) continue;
       if (u < 0 || u > 639 || v < 0 || v > 479) continue;
@@ -134,6 +135,48 @@ TEST_CASE("navigation: the window shift is metric and follows row_spacing", "[na
     INFO("estimate " << estimate);
     REQUIRE(nav.state() == NavState::kEnterRow);
     CHECK(nav.window().offset_m == Approx(estimate ? -0.45 : -0.5).margin(0.01));
+  }
+}
+
+TEST_CASE("navigation: estimate mode moves a mis-shifted window onto the row beside it",
+          "[navigation]") {
+  // The neighbour row (0.7 m away) was never in view while following, so the shift uses the
+  // assumed 0.5 m; after the shift the back camera sees the real row 0.2 m beyond the window.
+  for (const bool estimate : {false, true}) {
+    NavigationConfig config = test_config();
+    config.estimate_row_spacing = estimate;
+    config.row_spacing_m = 0.5;
+    config.next_row_side = 1.0;  // next row on the left
+    // A wide lens, so the standing robot's back camera sees 0.7 m to the side (a driving robot
+    // gets there by steering towards the shifted window).
+    CameraSetup front = camera(false), back = camera(true);
+    front.intrinsics = back.intrinsics = CameraIntrinsics::from_hfov(640, 480, 120.0 * kDeg);
+    Navigation nav(config, front, back);
+    bool followed_second_row = false;
+    for (int tick = 0; tick < 120; ++tick) {
+      std::vector<double> f = tick < 40 ? std::vector<double>{0.0} : std::vector<double>{};
+      std::vector<double> b = tick < 60   ? std::vector<double>{0.0}
+                              : tick < 70 ? std::vector<double>{}
+                                          : std::vector<double>{0.0, 0.7};
+      nav.update(tick * 0.05, [&](CameraId id, Detections& out) {
+        // Out to 3 m: a row 0.7 m to the side enters the back camera's view farther away.
+        out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b, 3.0);
+        return true;
+      });
+      if (tick > 70 && nav.state() == NavState::kFollowRow) followed_second_row = true;
+    }
+    INFO("estimate " << estimate);
+    std::string log;
+    for (const auto& e : nav.events()) log += std::to_string(e.stamp_s) + " " + e.detail + "\n";
+    INFO(log);
+    if (estimate) {
+      CHECK(followed_second_row);
+      CHECK(nav.window().offset_m == Approx(0.7).margin(0.02));
+    } else {
+      // The paper's scheme keeps the window where the assumed spacing put it.
+      CHECK_FALSE(followed_second_row);
+      CHECK(nav.window().offset_m == Approx(0.5).margin(0.01));
+    }
   }
 }
 

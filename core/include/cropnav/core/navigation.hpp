@@ -145,6 +145,9 @@ class Navigation {
   bool fit_and_track(CameraId camera, const Selection& selection, NavigationOutput& out);
   bool window_feature(CameraId camera, NavigationOutput& out) const;
   void observe_neighbours(const Selection& selection);
+  /// The nearest row (>= 3 crops) beyond the window on the next-row side, closer than
+  /// max_side_m: its lateral distance from the window centre.
+  bool nearest_row_beside(const Selection& selection, double max_side_m, double& side_m) const;
   void transition(double stamp_s, NavState to, const std::string& detail);
 
   NavigationConfig config_;
