@@ -63,12 +63,18 @@ TEST_CASE("cropnav run: the tiny field is completed, every row visited", "[integ
 
 TEST_CASE("cropnav run: a time limit stops the run with a non-zero exit", "[integration]") {
   const fs::path out = fs::path(CROPNAV_BINARY_DIR) / "tests" / "out-run-tiny-limit";
-  const int code = run(kTiny + kLowRes + " --set run.max_sim_time_s=2", out);
+  const int code = run(kTiny + kLowRes + " --set run.max_sim_time_s=2 --video", out);
   const std::string metrics = slurp(out / "metrics.json");
   INFO(metrics);
   CHECK(code == 1);
   CHECK(metrics.find("\"completed\": false") != std::string::npos);
   CHECK(metrics.find("\"stop_reason\": \"time limit\"") != std::string::npos);
+  // --video: the overlay stream of the 40 ticks as an MJPEG AVI in the run folder.
+  REQUIRE(fs::exists(out / "camera.avi"));
+  const std::string video = slurp(out / "camera.avi");
+  CHECK(video.substr(0, 4) == "RIFF");
+  CHECK(video.find("MJPG") != std::string::npos);
+  CHECK(video.size() > 40 * 2000);
 }
 
 TEST_CASE("cropnav run: a bad override is a usage error naming the key", "[integration]") {
