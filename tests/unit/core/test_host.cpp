@@ -1,5 +1,7 @@
 // The plugin host against real shared libraries: good fixtures and deliberately broken ones
 // (tests/plugins).
+#include <dlfcn.h>
+
 #include <catch2/catch.hpp>
 #include <string>
 
@@ -66,7 +68,11 @@ TEST_CASE("plugin objects keep their library loaded after the host is gone", "[h
     const PluginHost host = test_host();
     controller = host.create_controller("fixture");
   }
-  // Calling through the vtable would crash if the library had been unloaded.
+  // The library is still mapped (RTLD_NOLOAD only finds loaded libraries)...
+  void* handle = dlopen(lib("controller", "fixture").c_str(), RTLD_NOW | RTLD_NOLOAD);
+  CHECK(handle != nullptr);
+  if (handle) dlclose(handle);
+  // ...and calling through the vtable works.
   controller->configure(defaults_of(controller->parameters()));
   ControlInput input;
   input.feature.x = -0.5;
