@@ -16,7 +16,8 @@ TEST_CASE("cropnav --help lists the commands; unknown commands are usage errors"
 }
 
 TEST_CASE("every command answers --help with exit 0 and bad options with exit 2", "[cli]") {
-  for (const std::string command : {"plugins", "check"}) {
+  for (const std::string command : {"plugins", "check", "run", "render", "detect", "eval-rows",
+                                    "sweep", "report", "drive", "replay"}) {
     INFO(command);
     const auto help = run_cropnav(command + " --help");
     CHECK(help.exit_code == 0);
