@@ -8,12 +8,14 @@
 #include <sstream>
 
 #include "command.hpp"
-#include "flat_json.hpp"
+#include "cropnav/tools/flat_json.hpp"
 
 namespace po = boost::program_options;
 namespace fs = boost::filesystem;
 
 namespace cropnav::cli {
+using tools::read_flat_json_file;
+
 namespace {
 
 std::string read_file(const fs::path& path) {

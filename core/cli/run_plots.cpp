@@ -7,11 +7,15 @@
 #include <limits>
 #include <sstream>
 
-#include "gnuplot.hpp"
+#include "cropnav/tools/gnuplot.hpp"
 
 namespace fs = boost::filesystem;
 
 namespace cropnav::cli {
+using tools::gnuplot_quote;
+using tools::gnuplot_available;
+using tools::run_gnuplot;
+
 namespace {
 
 // One colour per navigation state, in NavState order: enter, follow, exit, done.

@@ -37,13 +37,17 @@
 #include <thread>
 
 #include "command.hpp"
-#include "flat_json.hpp"
-#include "gnuplot.hpp"
+#include "cropnav/tools/flat_json.hpp"
+#include "cropnav/tools/gnuplot.hpp"
 
 namespace po = boost::program_options;
 namespace fs = boost::filesystem;
 
 namespace cropnav::cli {
+using tools::read_flat_json_file;
+using tools::gnuplot_quote;
+using tools::run_gnuplot;
+
 namespace {
 
 volatile sig_atomic_t g_interrupted = 0;

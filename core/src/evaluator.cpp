@@ -301,6 +301,7 @@ std::string metrics_to_json(const RunMetrics& m) {
   j << "{\n"
     << "  \"completed\": " << (m.completed ? "true" : "false") << ",\n"
     << "  \"stop_reason\": " << json_string(m.stop_reason) << ",\n"
+    << "  \"stop_code\": " << json_string(m.stop_code) << ",\n"
     << "  \"rows_total\": " << m.rows_total << ",\n"
     << "  \"rows_visited\": " << m.rows_visited << ",\n"
     << "  \"visited_pct\": " << json_number(m.visited_pct) << ",\n"
@@ -311,7 +312,9 @@ std::string metrics_to_json(const RunMetrics& m) {
     << "  \"path_length_m\": " << json_number(m.path_length_m) << ",\n"
     << "  \"sim_time_s\": " << json_number(m.sim_time_s) << ",\n"
     << "  \"wall_time_s\": " << json_number(m.wall_time_s) << ",\n"
-    << "  \"real_time_factor\": " << json_number(m.real_time_factor) << "\n"
+    << "  \"real_time_factor\": " << json_number(m.real_time_factor) << ",\n"
+    << "  \"commands_sanitized\": " << m.commands_sanitized << ",\n"
+    << "  \"ticks_without_control\": " << m.ticks_without_control << "\n"
     << "}\n";
   return j.str();
 }

@@ -13,7 +13,6 @@ endif()
 
 # CLI helpers that stand alone, compiled straight from core/cli.
 cropnav_add_test(cropnav_cli_tools_tests
-  SOURCES test_cli_tools.cpp ${CMAKE_SOURCE_DIR}/core/cli/flat_json.cpp
-          ${CMAKE_SOURCE_DIR}/core/cli/run_plots.cpp ${CMAKE_SOURCE_DIR}/core/cli/gnuplot.cpp
-  LIBS Boost::filesystem)
+  SOURCES test_cli_tools.cpp ${CMAKE_SOURCE_DIR}/core/cli/run_plots.cpp
+  LIBS cropnav::tools Boost::filesystem)
 target_include_directories(cropnav_cli_tools_tests PRIVATE ${CMAKE_SOURCE_DIR}/core/cli)

@@ -2,7 +2,7 @@
 // crop coverage used by the trajectory plot.
 #include <catch2/catch.hpp>
 
-#include "flat_json.hpp"
+#include "cropnav/tools/flat_json.hpp"
 #include "run_plots.hpp"
 
 using namespace cropnav;
@@ -10,7 +10,7 @@ using namespace cropnav;
 TEST_CASE("flat JSON objects are read; nesting and junk are refused", "[cli][json]") {
   std::map<std::string, std::string> values;
   std::string error;
-  REQUIRE(cli::parse_flat_json(
+  REQUIRE(tools::parse_flat_json(
       R"({"completed": true, "stop_reason": "time limit \"x\"", "visited_pct": 87.5, "n": -3})",
       values, error));
   CHECK(values.at("completed") == "true");
@@ -18,13 +18,13 @@ TEST_CASE("flat JSON objects are read; nesting and junk are refused", "[cli][jso
   CHECK(values.at("visited_pct") == "87.5");
   CHECK(values.at("n") == "-3");
   values.clear();
-  CHECK(cli::parse_flat_json("{}", values, error));
+  CHECK(tools::parse_flat_json("{}", values, error));
   CHECK(values.empty());
-  CHECK_FALSE(cli::parse_flat_json(R"({"a": {"b": 1}})", values, error));
+  CHECK_FALSE(tools::parse_flat_json(R"({"a": {"b": 1}})", values, error));
   CHECK_THAT(error, Catch::Contains("nested"));
-  CHECK_FALSE(cli::parse_flat_json(R"({"a": 1)", values, error));
-  CHECK_FALSE(cli::parse_flat_json("[1, 2]", values, error));
-  CHECK_FALSE(cli::read_flat_json_file("/no/such/metrics.json", values, error));
+  CHECK_FALSE(tools::parse_flat_json(R"({"a": 1)", values, error));
+  CHECK_FALSE(tools::parse_flat_json("[1, 2]", values, error));
+  CHECK_FALSE(tools::read_flat_json_file("/no/such/metrics.json", values, error));
   CHECK_THAT(error, Catch::Contains("/no/such/metrics.json"));
 }
 

@@ -24,6 +24,9 @@ struct RowReport {
 struct RunMetrics {
   bool completed = false;
   std::string stop_reason;
+  std::string stop_code;           // to_string(StopCode) of run_loop.hpp, e.g. "field_done"
+  int commands_sanitized = 0;      // non-finite command components replaced by the limiter
+  int ticks_without_control = 0;   // ticks on which the controller had no valid control
   int rows_total = 0;
   int rows_visited = 0;
   double visited_pct = 0.0;
@@ -47,9 +50,10 @@ struct RunMetrics {
 RunMetrics evaluate_run(const GroundTruth& truth, const RunRecord& record,
                         const EvaluatorOptions& options = {});
 
-/// metrics.json: exactly the keys completed, stop_reason, rows_total, rows_visited,
+/// metrics.json: exactly the keys completed, stop_reason, stop_code, rows_total, rows_visited,
 /// visited_pct, mean_dist_cm, std_dist_cm, missed_crops_per_row, maneuver_space_m,
-/// path_length_m, sim_time_s, wall_time_s, real_time_factor.
+/// path_length_m, sim_time_s, wall_time_s, real_time_factor, commands_sanitized,
+/// ticks_without_control.
 std::string metrics_to_json(const RunMetrics& metrics);
 
 /// Signed-free geometry helper: distance from (x, y) to a polyline, and whether the closest

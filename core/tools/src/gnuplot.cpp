@@ -1,10 +1,10 @@
-#include "gnuplot.hpp"
+#include "cropnav/tools/gnuplot.hpp"
 
 #include <boost/filesystem.hpp>
 #include <cstdlib>
 #include <fstream>
 
-namespace cropnav::cli {
+namespace cropnav::tools {
 
 bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
@@ -48,4 +48,4 @@ std::string gnuplot_quote(const std::string& path) {
   return quoted + "'";
 }
 
-}  // namespace cropnav::cli
+}  // namespace cropnav::tools

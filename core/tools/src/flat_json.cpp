@@ -1,10 +1,10 @@
-#include "flat_json.hpp"
+#include "cropnav/tools/flat_json.hpp"
 
 #include <cctype>
 #include <fstream>
 #include <sstream>
 
-namespace cropnav::cli {
+namespace cropnav::tools {
 namespace {
 
 struct Cursor {
@@ -119,4 +119,4 @@ bool read_flat_json_file(const std::string& path, std::map<std::string, std::str
   return true;
 }
 
-}  // namespace cropnav::cli
+}  // namespace cropnav::tools

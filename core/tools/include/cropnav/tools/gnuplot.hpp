@@ -4,7 +4,7 @@
 
 #include <string>
 
-namespace cropnav::cli {
+namespace cropnav::tools {
 
 /// True when a `gnuplot` executable is on PATH.
 bool gnuplot_available();
@@ -16,4 +16,4 @@ bool run_gnuplot(const std::string& script, std::string& error);
 /// Quotes a file path for a gnuplot string literal.
 std::string gnuplot_quote(const std::string& path);
 
-}  // namespace cropnav::cli
+}  // namespace cropnav::tools

@@ -5,7 +5,7 @@
 #include <map>
 #include <string>
 
-namespace cropnav::cli {
+namespace cropnav::tools {
 
 /// key -> value text (strings unquoted and unescaped, numbers and bools as written).
 /// Returns false with `error` set when the text is not a flat JSON object.
@@ -16,4 +16,4 @@ bool parse_flat_json(const std::string& text, std::map<std::string, std::string>
 bool read_flat_json_file(const std::string& path, std::map<std::string, std::string>& values,
                          std::string& error);
 
-}  // namespace cropnav::cli
+}  // namespace cropnav::tools
