@@ -5,11 +5,16 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
 
 #include "cropnav/core/camera_model.hpp"
 #include "cropnav/simulator/rng.hpp"
@@ -243,6 +248,65 @@ void soil_color(double x, double y, int i, int j, float c[3]) {
   c[2] = static_cast<float>((0.22 + 0.04 * v) * grain);
 }
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// RGBA -> RGB, four pixels per round with plain integer moves (any CPU).
+void rgba_to_rgb_portable(const std::uint8_t* src, std::uint8_t* dst, std::size_t n) {
+  std::size_t k = 0;
+  for (; k + 4 <= n; k += 4, src += 16, dst += 12) {
+    std::uint32_t p[4];
+    std::memcpy(p, src, 16);
+    const std::uint32_t q[3] = {(p[0] & 0xFFFFFFu) | (p[1] << 24),
+                                ((p[1] >> 8) & 0xFFFFu) | (p[2] << 16),
+                                ((p[2] >> 16) & 0xFFu) | (p[3] << 8)};
+    std::memcpy(dst, q, 12);
+  }
+  for (; k < n; ++k, src += 4, dst += 3) {
+    dst[0] = src[0];
+    dst[1] = src[1];
+    dst[2] = src[2];
+  }
+}
+
+#if defined(__x86_64__) || defined(__i386__)
+// RGBA -> RGB with one byte shuffle per four pixels: the readback's conversion was a tenth of
+// a whole run's CPU time with the integer version.
+__attribute__((target("ssse3"))) void rgba_to_rgb_ssse3(const std::uint8_t* src, std::uint8_t* dst,
+                                                        std::size_t n) {
+  const __m128i drop_alpha = _mm_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+  std::size_t k = 0;
+  // 16 pixels in, 48 bytes out per round; the last round of each store overlaps the next.
+  for (; k + 16 <= n; k += 16, src += 64, dst += 48) {
+    const __m128i a =
+        _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src)), drop_alpha);
+    const __m128i b =
+        _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src + 16)), drop_alpha);
+    const __m128i c =
+        _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src + 32)), drop_alpha);
+    const __m128i d =
+        _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src + 48)), drop_alpha);
+    // Pack the four 12-byte groups into three 16-byte words.
+    const __m128i o0 = _mm_or_si128(a, _mm_slli_si128(b, 12));
+    const __m128i o1 = _mm_or_si128(_mm_srli_si128(b, 4), _mm_slli_si128(c, 8));
+    const __m128i o2 = _mm_or_si128(_mm_srli_si128(c, 8), _mm_slli_si128(d, 4));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), o0);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + 16), o1);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + 32), o2);
+  }
+  rgba_to_rgb_portable(src, dst, n - k);
+}
+#endif
+
+void rgba_to_rgb(const std::uint8_t* src, std::uint8_t* dst, std::size_t n) {
+#if defined(__x86_64__) || defined(__i386__)
+  static const bool ssse3 = __builtin_cpu_supports("ssse3");
+  if (ssse3) return rgba_to_rgb_ssse3(src, dst, n);
+#endif
+  rgba_to_rgb_portable(src, dst, n);
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -286,6 +350,7 @@ struct Renderer::Impl {
   // Draws the visible chunks with clip = M * (p - origin) and reads the image back.
   void draw(const Mat4& M, const double origin[3], double gain, int w, int h, Image& out,
             RenderStats& stats, bool draw_robot, GLsizei robot_vertices) {
+    auto t0 = std::chrono::steady_clock::now();
     ensure_framebuffer(w, h);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glViewport(0, 0, w, h);
@@ -335,34 +400,27 @@ struct Renderer::Impl {
     }
     glBindVertexArray(0);
 
+    stats.submit_s = seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    // Waiting here splits the rasteriser's time from the readback's (glReadPixels would wait
+    // for it anyway).
+    glFinish();
+    stats.raster_s = seconds_since(t0);
+
+    t0 = std::chrono::steady_clock::now();
     out.width = w;
     out.height = h;
     out.format = PixelFormat::kRgb8;
     out.pixels.resize(static_cast<std::size_t>(w) * h * 3);
     // Memory row 0 is image row 0 (top): the projection already flips y. RGBA is the
-    // renderbuffer's own layout (the fast path in Mesa); drop alpha here.
+    // renderbuffer's own layout (the fast path in Mesa); alpha is dropped after.
     rgba.resize(static_cast<std::size_t>(w) * h * 4);
     glPixelStorei(GL_PACK_ALIGNMENT, 4);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-    // Four pixels per round: 16 bytes in, 12 bytes out (the frame width is a multiple of 4
-    // for every camera we use; the tail is done one pixel at a time).
-    const std::uint8_t* src = rgba.data();
-    std::uint8_t* dst = out.pixels.data();
-    const std::size_t n = static_cast<std::size_t>(w) * h;
-    std::size_t k = 0;
-    for (; k + 4 <= n; k += 4, src += 16, dst += 12) {
-      std::uint32_t p[4];
-      std::memcpy(p, src, 16);
-      const std::uint32_t q[3] = {(p[0] & 0xFFFFFFu) | (p[1] << 24),
-                                  ((p[1] >> 8) & 0xFFFFu) | (p[2] << 16),
-                                  ((p[2] >> 16) & 0xFFu) | (p[3] << 8)};
-      std::memcpy(dst, q, 12);
-    }
-    for (; k < n; ++k, src += 4, dst += 3) {
-      dst[0] = src[0];
-      dst[1] = src[1];
-      dst[2] = src[2];
-    }
+    stats.readback_s = seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    rgba_to_rgb(rgba.data(), out.pixels.data(), static_cast<std::size_t>(w) * h);
+    stats.convert_s = seconds_since(t0);
   }
 };
 

@@ -3,6 +3,7 @@
 // must not grow with the field, thanks to frustum culling).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -112,12 +113,25 @@ void BM_RenderFrame(benchmark::State& state) {
   const double y = field.rows[field.rows.size() / 2].lateral_m;
   const double T[16] = {1, 0, 0, 10.0, 0, 1, 0, y, 0, 0, 1, 0, 0, 0, 0, 1};
   Image image;
+  double submit_s = 0, raster_s = 0, readback_s = 0, convert_s = 0;
   for (auto _ : state) {
     renderer.render_camera(camera, T, 1.0, image);
     benchmark::DoNotOptimize(image.pixels.data());
+    const sim::RenderStats& s = renderer.last_stats();
+    submit_s += s.submit_s;
+    raster_s += s.raster_s;
+    readback_s += s.readback_s;
+    convert_s += s.convert_s;
   }
+  const double per_frame_ms =
+      1e3 / static_cast<double>(std::max<std::int64_t>(1, state.iterations()));
+  state.counters["submit_ms"] = submit_s * per_frame_ms;
+  state.counters["raster_ms"] = raster_s * per_frame_ms;
+  state.counters["readback_ms"] = readback_s * per_frame_ms;
+  state.counters["convert_ms"] = convert_s * per_frame_ms;
   state.counters["chunks_drawn"] = renderer.last_stats().chunks_drawn;
   state.counters["chunks_total"] = renderer.last_stats().chunks_total;
+  state.counters["triangles"] = static_cast<double>(renderer.last_stats().triangles_drawn);
   state.counters["plants"] = static_cast<double>(field.plants.size());
 }
 BENCHMARK(BM_RenderFrame)

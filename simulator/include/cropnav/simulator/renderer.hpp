@@ -41,6 +41,12 @@ struct RenderStats {
   int chunks_total = 0;
   int chunks_drawn = 0;
   long triangles_drawn = 0;
+  // Wall time of the last frame's stages, seconds: GL calls, rasterising (glFinish), pixel
+  // read-back, RGBA -> RGB.
+  double submit_s = 0.0;
+  double raster_s = 0.0;
+  double readback_s = 0.0;
+  double convert_s = 0.0;
 };
 
 /// Draws terrain, plants and weeds. Geometry lives in GPU buffers split into square chunks,
