@@ -10,7 +10,8 @@ add_library(cropnav_sim STATIC
   src/world_params.cpp
   src/physics.cpp
   src/egl_context.cpp
-  src/renderer.cpp)
+  src/renderer.cpp
+  src/image_noise.cpp)
 target_include_directories(cropnav_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cropnav_sim
   PUBLIC cropnav::core
@@ -22,3 +23,7 @@ set_target_properties(cropnav_sim PROPERTIES
 
 cropnav_add_plugin(cropnav_backend_sim backend sim src/sim_backend.cpp)
 target_link_libraries(cropnav_backend_sim PRIVATE cropnav_sim)
+
+# The simulation-only `truth` detector: reads the sim backend's ground truth, not pixels.
+cropnav_add_plugin(cropnav_detector_truth detector truth truth_detector/truth_detector.cpp)
+target_include_directories(cropnav_detector_truth PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)

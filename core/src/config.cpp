@@ -584,6 +584,17 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
   configure_checked(*scenario.detector_plugin, scenario.detector.params, detector, "detector");
   configure_checked(*scenario.controller_plugin, scenario.controller.params, controller,
                     "controller");
+  // A simulation-only detector reads the simulator's ground truth: never on hardware.
+  if (scenario.detector_plugin->simulation_only()) {
+    if (!scenario.backend_plugin->simulated()) {
+      fail(detector.plugin_loc, "detector.plugin",
+           "detector '" + detector.plugin +
+               "' is simulation-only (it reads the simulator's ground truth, not the camera) "
+               "and backend '" +
+               backend.plugin + "' is not a simulator; use a camera detector such as exg");
+    }
+    scenario.detector_plugin->attach_simulator(*scenario.backend_plugin);
+  }
 
   YAML::Emitter out;
   out << YAML::BeginMap;

@@ -1,12 +1,16 @@
 // The `sim` backend plugin: procedural field on Bullet terrain, cameras rendered with EGL.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "cropnav/core/camera_model.hpp"
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/simulator/field.hpp"
+#include "cropnav/simulator/image_noise.hpp"
 #include "cropnav/simulator/physics.hpp"
 #include "cropnav/simulator/renderer.hpp"
 #include "cropnav/simulator/rng.hpp"
@@ -37,6 +41,7 @@ class SimBackend final : public Backend {
     image_noise_std_ = p.get_double("image_noise_std");
     render_options_.near_clip_m = p.get_double("near_clip_m");
     render_options_.far_clip_m = p.get_double("far_clip_m");
+    render_ = p.get_bool("render");
     if (render_options_.near_clip_m >= render_options_.far_clip_m) {
       throw std::invalid_argument("sim backend: near_clip_m must be below far_clip_m");
     }
@@ -87,26 +92,46 @@ class SimBackend final : public Backend {
     integral_v_ = integral_w_ = 0.0;
     frame_step_[0] = frame_step_[1] = -1;
     image_rng_ = std::make_unique<Rng>(stream_seed(seed, "image"));
+    noise_.reset();
+    if (image_noise_std_ > 0.0) noise_ = std::make_unique<ImageNoise>(image_noise_std_);
+    index_plants();
 
     render_options_.light = light_config_from(world);
-    if (!egl_) egl_ = std::make_unique<EglContext>(egl_platform_);
-    renderer_ = std::make_unique<Renderer>(*egl_, *field_, *terrain_, render_options_);
+    if (render_) {
+      if (!egl_) egl_ = std::make_unique<EglContext>(egl_platform_);
+      renderer_ = std::make_unique<Renderer>(*egl_, *field_, *terrain_, render_options_);
+    } else {
+      // Nothing reads the pixels: one uniform frame per camera, made once.
+      for (int k = 0; k < 2; ++k) {
+        const CameraIntrinsics& in =
+            description_.camera(k == 0 ? CameraId::kFront : CameraId::kBack).intrinsics;
+        frames_[k].width = in.width_px;
+        frames_[k].height = in.height_px;
+        frames_[k].format = PixelFormat::kRgb8;
+        frames_[k].pixels.assign(static_cast<std::size_t>(in.width_px) * in.height_px * 3, 128);
+      }
+    }
     why_.clear();
   }
 
   double now_s() const override { return time_s_; }
 
   bool grab(CameraId camera, ImageView& frame) override {
-    if (!renderer_ || stopped_) return false;
+    if (!physics_ || (render_ && !renderer_) || stopped_) return false;
     const int k = camera == CameraId::kFront ? 0 : 1;
     try {
       if (frame_step_[k] != steps_) {
-        double T[16];
-        physics_->robot_transform(T);
-        const double gain =
-            exposure_std_ > 0.0 ? std::exp(exposure_std_ * image_rng_->normal()) : 1.0;
-        renderer_->render_camera(description_.camera(camera), T, gain, frames_[k]);
-        if (image_noise_std_ > 0.0) add_noise(frames_[k]);
+        physics_->robot_transform(frame_T_[k]);
+        if (render_) {
+          const double gain =
+              exposure_std_ > 0.0 ? std::exp(exposure_std_ * image_rng_->normal()) : 1.0;
+          renderer_->render_camera(description_.camera(camera), frame_T_[k], gain, frames_[k]);
+          if (noise_) {
+            // A sub-stream per frame: the noise of one frame never shifts another's.
+            Rng rng(image_rng_->next());
+            noise_->apply(frames_[k], rng);
+          }
+        }
         frame_step_[k] = steps_;
       }
       // A step shorter than a physics step leaves the picture as it is, not its time.
@@ -194,6 +219,83 @@ class SimBackend final : public Backend {
     return true;
   }
 
+  bool simulated() const override { return true; }
+
+  bool true_view(const ImageView& frame, TrueView& view) const override {
+    int k = -1;
+    for (int c = 0; c < 2; ++c) {
+      if (frame_step_[c] >= 0 && frame.data == frames_[c].pixels.data()) k = c;
+    }
+    if (k < 0 || !field_) return false;
+    view.camera = description_.camera(k == 0 ? CameraId::kFront : CameraId::kBack);
+    std::copy(frame_T_[k], frame_T_[k] + 16, view.T_world_robot);
+    view.near_clip_m = render_options_.near_clip_m;
+    view.far_clip_m = render_options_.far_clip_m;
+    view.plants.clear();
+    // The cells under the camera's view: the bounding box of the camera and of where its
+    // image corners meet the ground, no further than the far clip.
+    const CameraInRobot rc = camera_in_robot(view.camera.mount);
+    const double* T = frame_T_[k];
+    double o[3];
+    for (int r = 0; r < 3; ++r) {
+      o[r] = T[r * 4 + 3] + T[r * 4 + 0] * rc.t_robot_camera.x +
+             T[r * 4 + 1] * rc.t_robot_camera.y + T[r * 4 + 2] * rc.t_robot_camera.z;
+    }
+    const double reach_m = render_options_.far_clip_m;
+    double lo[2] = {o[0], o[1]}, hi[2] = {o[0], o[1]};
+    const CameraIntrinsics& in = view.camera.intrinsics;
+    const double corners[4][2] = {{0, 0},
+                                  {in.width_px - 1.0, 0},
+                                  {0, in.height_px - 1.0},
+                                  {in.width_px - 1.0, in.height_px - 1.0}};
+    for (const auto& c : corners) {
+      // Ray of the corner in W; where it meets the ground plane under the camera (or the far
+      // clip when it points above the horizon).
+      const double ray_c[3] = {(c[0] - in.cx_px) / in.fx_px, (c[1] - in.cy_px) / in.fy_px, 1.0};
+      double ray_r[3], ray_w[3];
+      for (int r = 0; r < 3; ++r) {
+        ray_r[r] = 0.0;
+        for (int j = 0; j < 3; ++j) ray_r[r] += rc.R_robot_camera[r * 3 + j] * ray_c[j];
+      }
+      for (int r = 0; r < 3; ++r) {
+        ray_w[r] = 0.0;
+        for (int j = 0; j < 3; ++j) ray_w[r] += T[r * 4 + j] * ray_r[j];
+      }
+      const double len = std::sqrt(ray_w[0] * ray_w[0] + ray_w[1] * ray_w[1] + ray_w[2] * ray_w[2]);
+      const double ground_z = terrain_->height_at(o[0], o[1]) - terrain_max_rise_m_;
+      double t = reach_m / len;
+      if (ray_w[2] < 0.0) {
+        t = std::min(t, (ground_z - o[2]) / ray_w[2]);
+      } else {
+        // Above the horizon: everything within reach may be in view.
+        for (int j = 0; j < 2; ++j) {
+          lo[j] = std::min(lo[j], o[j] - reach_m);
+          hi[j] = std::max(hi[j], o[j] + reach_m);
+        }
+      }
+      for (int j = 0; j < 2; ++j) {
+        lo[j] = std::min(lo[j], o[j] + t * ray_w[j]);
+        hi[j] = std::max(hi[j], o[j] + t * ray_w[j]);
+      }
+    }
+    const double pad_m = max_plant_radius_m_ + 0.05;
+    const int i0 = std::max(0, static_cast<int>(std::floor((lo[0] - pad_m - grid_x0_m_) / kCellM)));
+    const int i1 =
+        std::min(grid_nx_ - 1, static_cast<int>(std::floor((hi[0] + pad_m - grid_x0_m_) / kCellM)));
+    const int j0 = std::max(0, static_cast<int>(std::floor((lo[1] - pad_m - grid_y0_m_) / kCellM)));
+    const int j1 =
+        std::min(grid_ny_ - 1, static_cast<int>(std::floor((hi[1] + pad_m - grid_y0_m_) / kCellM)));
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        const std::size_t cell = static_cast<std::size_t>(j) * grid_nx_ + i;
+        for (std::uint32_t p = cell_start_[cell]; p < cell_start_[cell + 1]; ++p) {
+          view.plants.push_back(true_plants_[p]);
+        }
+      }
+    }
+    return true;
+  }
+
   bool render_overview(int max_side_px, ImageView& image) override {
     if (!renderer_) return false;
     try {
@@ -210,15 +312,45 @@ class SimBackend final : public Backend {
   }
 
  private:
-  void add_noise(Image& img) {
-    // Approximately Gaussian (sum of four uniforms), from the backend's seeded stream.
-    Rng rng(image_rng_->next());
-    const double scale = image_noise_std_ * std::sqrt(3.0);
-    for (std::uint8_t& px : img.pixels) {
-      const std::uint64_t r = rng.next();
-      const double u =
-          ((r & 0xFFFF) + ((r >> 16) & 0xFFFF) + ((r >> 32) & 0xFFFF) + (r >> 48)) / 65535.0 - 2.0;
-      px = static_cast<std::uint8_t>(std::clamp(px + scale * u + 0.5, 0.0, 255.0));
+  // The plants with their height, sorted into square cells (for true_view), once per start.
+  void index_plants() {
+    true_plants_.clear();
+    cell_start_.clear();
+    max_plant_radius_m_ = 0.0;
+    grid_x0_m_ = terrain_->x0_m;
+    grid_y0_m_ = terrain_->y0_m;
+    grid_nx_ =
+        std::max(1, static_cast<int>(std::ceil((terrain_->x_max_m() - grid_x0_m_) / kCellM)));
+    grid_ny_ =
+        std::max(1, static_cast<int>(std::ceil((terrain_->y_max_m() - grid_y0_m_) / kCellM)));
+    auto cell_of = [&](const Plant& p) {
+      const int i = std::clamp(static_cast<int>((p.x_m - grid_x0_m_) / kCellM), 0, grid_nx_ - 1);
+      const int j = std::clamp(static_cast<int>((p.y_m - grid_y0_m_) / kCellM), 0, grid_ny_ - 1);
+      return static_cast<std::size_t>(j) * grid_nx_ + i;
+    };
+    cell_start_.assign(static_cast<std::size_t>(grid_nx_) * grid_ny_ + 1, 0);
+    for (const Plant& p : field_->plants) ++cell_start_[cell_of(p) + 1];
+    for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
+    std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+    true_plants_.resize(field_->plants.size());
+    terrain_max_rise_m_ = 0.0;
+    for (int j = 0; j < terrain_->ny; ++j) {
+      for (int i = 0; i < terrain_->nx; ++i) {
+        terrain_max_rise_m_ =
+            std::max(terrain_max_rise_m_, std::fabs(static_cast<double>(terrain_->at(i, j))));
+      }
+    }
+    terrain_max_rise_m_ *= 2.0;
+    for (const Plant& p : field_->plants) {
+      TruePlant t;
+      t.x_m = p.x_m;
+      t.y_m = p.y_m;
+      // The rosette's heart, where a camera sees the middle of the plant.
+      t.z_m = terrain_->height_at(p.x_m, p.y_m) + 0.3 * field_->config.height_ratio * p.radius_m;
+      t.radius_m = p.radius_m;
+      t.row = p.row;
+      max_plant_radius_m_ = std::max(max_plant_radius_m_, p.radius_m);
+      true_plants_[fill[cell_of(p)]++] = t;
     }
   }
 
@@ -235,6 +367,7 @@ class SimBackend final : public Backend {
   std::string egl_platform_ = "auto";
   double exposure_std_ = 0.0;
   double image_noise_std_ = 0.0;
+  bool render_ = true;
 
   const Robot* robot_ = nullptr;
   RobotDescription description_;
@@ -245,6 +378,17 @@ class SimBackend final : public Backend {
   std::unique_ptr<EglContext> egl_;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<Rng> image_rng_;
+  std::unique_ptr<ImageNoise> noise_;
+  // Plants sorted by cell of kCellM (for true_view): cell c holds [cell_start_[c],
+  // cell_start_[c + 1]) of true_plants_.
+  static constexpr double kCellM = 1.0;
+  std::vector<TruePlant> true_plants_;
+  std::vector<std::uint32_t> cell_start_;
+  double grid_x0_m_ = 0.0, grid_y0_m_ = 0.0;
+  int grid_nx_ = 1, grid_ny_ = 1;
+  double max_plant_radius_m_ = 0.0;
+  double terrain_max_rise_m_ = 0.0;
+  double frame_T_[2][16] = {};
   long steps_ = 0;
   double time_s_ = 0.0;
   VelocityCommand target_, current_;

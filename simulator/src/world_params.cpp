@@ -90,6 +90,9 @@ const ParamSpecs& backend_parameter_specs() {
                 "standard deviation of per-pixel image noise (8-bit levels)"),
       P::Double("near_clip_m", 0.03, "m", 0.001, 1.0, "near clipping distance of the cameras"),
       P::Double("far_clip_m", 30.0, "m", 1.0, 1000.0, "far clipping distance of the cameras"),
+      P::Bool("render", true,
+              "render the cameras; false: no EGL at all, grab() gives a uniform grey frame (for "
+              "the simulation-only truth detector)"),
   };
   return specs;
 }

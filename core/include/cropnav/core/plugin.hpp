@@ -12,7 +12,7 @@
 namespace cropnav {
 
 /// Bumped whenever an interface below or a type in types.hpp/params.hpp changes layout.
-constexpr std::uint32_t kAbiVersion = 1;
+constexpr std::uint32_t kAbiVersion = 2;
 #define CROPNAV_CORE_VERSION "0.1.0"
 
 #define CROPNAV_STRINGIFY_(x) #x
@@ -55,6 +55,8 @@ class BOOST_SYMBOL_VISIBLE Plugin {
   virtual void configure(const ParamSet& params) = 0;
 };
 
+class Backend;
+
 struct DetectOptions {
   bool want_mask = false;  // fill Detections::mask (for overlays)
 };
@@ -66,6 +68,12 @@ class BOOST_SYMBOL_VISIBLE Detector : public Plugin {
   /// Must accept kRgb8, kBgr8 and kGray8 frames of any size; a frame it cannot use gives
   /// empty detections, never an exception.
   virtual void detect(const ImageView& frame, const DetectOptions& options, Detections& out) = 0;
+
+  // Simulation only: a detector that reads the simulator's ground truth instead of pixels
+  // (Backend::true_view). The host refuses it on a backend that is not simulated() and hands
+  // it the backend, which outlives the detector, before the run.
+  virtual bool simulation_only() const { return false; }
+  virtual void attach_simulator(const Backend& /*backend*/) {}
 };
 
 /// What the controller sees each tick.
@@ -94,6 +102,23 @@ class BOOST_SYMBOL_VISIBLE Robot : public Plugin {
   virtual RobotDescription describe() const = 0;
   /// Body command -> wheel speeds.
   virtual WheelCommand mix(const VelocityCommand& command) const = 0;
+};
+
+/// Simulation only: a plant where the simulator placed it, world frame W.
+struct TruePlant {
+  double x_m = 0.0, y_m = 0.0;
+  double z_m = 0.0;  // height of the plant's centre (the ground under it plus the rosette)
+  double radius_m = 0.0;
+  int row = -1;  // -1: weed
+};
+
+/// Simulation only: the truth behind one frame that grab() returned.
+struct TrueView {
+  CameraSetup camera;             // mount and intrinsics of the camera that took it
+  double T_world_robot[16] = {};  // true robot pose at capture, row-major 4x4
+  double near_clip_m = 0.03;      // the simulated camera's clipping distances
+  double far_clip_m = 30.0;
+  std::vector<TruePlant> plants;  // at least every plant the camera can see (a superset)
 };
 
 /// Produces camera frames and consumes velocity commands: a simulator or real hardware.
@@ -125,6 +150,11 @@ class BOOST_SYMBOL_VISIBLE Backend : public Plugin {
   /// Simulation only (`cropnav render`): a top view of the whole world with the robot, longest
   /// side max_side_px. The view stays valid until the next call. False when there is none.
   virtual bool render_overview(int /*max_side_px*/, ImageView& /*image*/) { return false; }
+  /// Simulation only: true for a simulator that answers true_view().
+  virtual bool simulated() const { return false; }
+  /// Simulation only: the camera, true pose and nearby plants behind `frame`, a view grab()
+  /// returned that is still valid. False when the frame is not one of this backend's.
+  virtual bool true_view(const ImageView& /*frame*/, TrueView& /*view*/) const { return false; }
 };
 
 }  // namespace cropnav
