@@ -16,3 +16,14 @@ foreach(plugin cropnav_detector_exg cropnav_controller_ibvs)
     add_dependencies(test_sim_render_cli ${plugin})
   endif()
 endforeach()
+
+# The simulation-only truth detector and the render-free mode (needs the fixture backend for
+# the refusal and the whole pipeline for the tiny run).
+cropnav_add_test(test_sim_truth SOURCES test_truth_detector.cpp)
+add_dependencies(test_sim_truth cropnav cropnav_backend_sim cropnav_detector_truth
+  cropnav_robot_husky cropnav_test_plugins)
+foreach(plugin cropnav_detector_exg cropnav_controller_ibvs)
+  if(TARGET ${plugin})
+    add_dependencies(test_sim_truth ${plugin})
+  endif()
+endforeach()
