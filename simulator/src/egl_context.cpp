@@ -2,7 +2,10 @@
 #include <EGL/eglext.h>
 #define GL_GLEXT_PROTOTYPES
 #include <GL/glcorearb.h>
+#include <sched.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -108,14 +111,41 @@ std::string try_display(EGLDisplay display, EGLContext& context) {
   return {};
 }
 
+// Mesa's llvmpipe reads LP_NUM_THREADS when its screen is created. Unless the user chose,
+// give it twice the CPUs this process may run on: the rasteriser's tiles then balance better
+// over the cores than with one thread per core (measured 5-10 % faster on 2 cores).
+void choose_llvmpipe_threads() {
+  if (std::getenv("LP_NUM_THREADS") != nullptr) return;
+  cpu_set_t set;
+  int cpus = 1;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) cpus = std::max(1, CPU_COUNT(&set));
+  setenv("LP_NUM_THREADS", std::to_string(std::min(16, 2 * cpus)).c_str(), 0);
+}
+
 }  // namespace
 
-EglContext::EglContext(const std::string& platform) {
+EglContext::EglContext(const std::string& requested_platform) {
+  // CROPNAV_EGL_PLATFORM overrides the scenario (one machine's GPU, another's CI).
+  const char* env_platform = std::getenv("CROPNAV_EGL_PLATFORM");
+  const std::string platform =
+      env_platform != nullptr && *env_platform != '\0' ? env_platform : requested_platform;
+  if (platform != "auto" && platform != "device" && platform != "surfaceless" &&
+      platform != "default") {
+    throw std::runtime_error("sim backend: EGL platform '" + platform +
+                             "' (CROPNAV_EGL_PLATFORM or backend.params.egl_platform) is not one "
+                             "of auto, device, surfaceless, default");
+  }
+  choose_llvmpipe_threads();
   const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
   auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
       eglGetProcAddress("eglGetPlatformDisplayEXT"));
   std::vector<Candidate> gpu_devices, software_devices, surfaceless, fallback;
-  if (get_platform_display != nullptr && has_extension(client, "EGL_EXT_platform_device")) {
+  // GPU devices without a display: EGL_EXT_device_enumeration lists them (the NVIDIA driver
+  // through libglvnd, Mesa's DRM render nodes and its software device),
+  // EGL_EXT_platform_device opens one as EGL_PLATFORM_DEVICE_EXT.
+  if (get_platform_display != nullptr && has_extension(client, "EGL_EXT_platform_device") &&
+      (has_extension(client, "EGL_EXT_device_enumeration") ||
+       has_extension(client, "EGL_EXT_device_base"))) {
     auto query_devices =
         reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
     auto query_device_string = reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(
@@ -127,9 +157,19 @@ EglContext::EglContext(const std::string& platform) {
         const char* ext =
             query_device_string ? query_device_string(devices[k], EGL_EXTENSIONS) : nullptr;
         const bool software = has_extension(ext, "EGL_MESA_device_software");
-        Candidate c{"device " + std::to_string(k) + (software ? " (software)" : ""),
+        const bool nvidia = has_extension(ext, "EGL_NV_device_cuda");
+        Candidate c{"device " + std::to_string(k) +
+                        (software ? " (software)"
+                         : nvidia ? " (NVIDIA)"
+                                  : ""),
                     get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[k], nullptr)};
-        (software ? software_devices : gpu_devices).push_back(c);
+        if (software) {
+          software_devices.push_back(c);
+        } else if (nvidia) {
+          gpu_devices.insert(gpu_devices.begin(), c);  // NVIDIA before other GPUs
+        } else {
+          gpu_devices.push_back(c);
+        }
       }
     }
   }

@@ -31,3 +31,18 @@ if(TARGET cropnav_sim)
   cropnav_add_bench(cropnav_bench_sim SOURCES bench_sim.cpp LIBS cropnav_sim)
   add_dependencies(cropnav_bench_sim cropnav_backend_sim cropnav_robot_husky cropnav_robot_bonnbot)
 endif()
+
+# Whole run (`cropnav run` on the default scenario, rendered and render-free: simulated seconds
+# per wall second) and the stages of one tick (physics, render, readback, noise, detect).
+if(TARGET cropnav_sim)
+  cropnav_add_bench(cropnav_bench_run SOURCES bench_run.cpp LIBS cropnav_sim)
+  target_compile_definitions(cropnav_bench_run PRIVATE
+    CROPNAV_BIN="${CMAKE_BINARY_DIR}/bin/cropnav" CROPNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(cropnav_bench_run cropnav cropnav_backend_sim cropnav_detector_truth
+    cropnav_robot_husky)
+  foreach(plugin cropnav_detector_exg cropnav_controller_ibvs)
+    if(TARGET ${plugin})
+      add_dependencies(cropnav_bench_run ${plugin})
+    endif()
+  endforeach()
+endif()

@@ -1,7 +1,8 @@
 # Simulator tests: field generator and terrain (library level), the sim backend through its
 # plugin interface (determinism, terrain, drive), rendering against the camera model, and the
 # `cropnav render` command.
-cropnav_add_test(test_sim_field SOURCES test_field.cpp test_terrain.cpp LIBS cropnav_sim)
+cropnav_add_test(test_sim_field SOURCES test_field.cpp test_terrain.cpp test_image_noise.cpp
+  LIBS cropnav_sim)
 cropnav_add_test(test_sim_backend SOURCES test_sim_backend.cpp)
 cropnav_add_test(test_sim_render SOURCES test_render.cpp LIBS cropnav_sim)
 foreach(t test_sim_backend test_sim_render)

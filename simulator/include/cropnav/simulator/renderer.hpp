@@ -16,7 +16,9 @@ namespace cropnav::sim {
 /// tried and why it failed.
 class EglContext {
  public:
-  /// platform: "auto", "device", "surfaceless" or "default".
+  /// platform: "auto", "device", "surfaceless" or "default"; the environment variable
+  /// CROPNAV_EGL_PLATFORM, when set, takes its place. Sets LP_NUM_THREADS for Mesa's llvmpipe
+  /// (twice the usable CPUs) unless it is set already.
   explicit EglContext(const std::string& platform = "auto");
   ~EglContext();
   EglContext(const EglContext&) = delete;
