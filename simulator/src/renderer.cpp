@@ -78,6 +78,39 @@ struct Chunk {
   GLsizei count = 0;
 };
 
+// Chunks laid out on a regular grid of cells, so a frame visits only the cells under its
+// view instead of every chunk of the field.
+struct ChunkGrid {
+  double x0_m = 0.0, y0_m = 0.0, cell_m = 1.0;
+  int nx = 0, ny = 0;
+  std::vector<int> chunk_at;  // per cell (row-major), index into the chunk list or -1
+  double overhang_m = 0.0;    // how far any chunk's box reaches beyond its cell
+  void note_overhang(const Aabb& box, int cx, int cy) {
+    if (box.empty()) return;
+    const double cell_lo[2] = {x0_m + cx * cell_m, y0_m + cy * cell_m};
+    for (int k = 0; k < 2; ++k) {
+      overhang_m = std::max(overhang_m, cell_lo[k] - box.lo[k]);
+      overhang_m = std::max(overhang_m, box.hi[k] - (cell_lo[k] + cell_m));
+    }
+  }
+};
+
+// The cells [i0, i1] x [j0, j1] of `grid` that the world box (lo, hi) touches.
+struct CellRange {
+  int i0 = 0, i1 = -1, j0 = 0, j1 = -1;
+};
+CellRange cells_touching(const ChunkGrid& grid, const double lo[2], const double hi[2]) {
+  CellRange r;
+  const double pad = grid.overhang_m + 1e-6;
+  r.i0 = std::max(0, static_cast<int>(std::floor((lo[0] - pad - grid.x0_m) / grid.cell_m)));
+  r.i1 =
+      std::min(grid.nx - 1, static_cast<int>(std::floor((hi[0] + pad - grid.x0_m) / grid.cell_m)));
+  r.j0 = std::max(0, static_cast<int>(std::floor((lo[1] - pad - grid.y0_m) / grid.cell_m)));
+  r.j1 =
+      std::min(grid.ny - 1, static_cast<int>(std::floor((hi[1] + pad - grid.y0_m) / grid.cell_m)));
+  return r;
+}
+
 using Mat4 = std::array<double, 16>;  // row-major
 
 Mat4 multiply(const Mat4& a, const Mat4& b) {
@@ -318,8 +351,10 @@ struct Renderer::Impl {
   GLuint plant_vao = 0, plant_vbo = 0;
   GLuint robot_vao = 0, robot_vbo = 0;
   std::vector<Chunk> terrain_chunks, plant_chunks;
-  Aabb field_box;     // the whole terrain
-  Aabb overview_box;  // what the top view shows: rows, plants and headland plus 1 m
+  ChunkGrid terrain_grid, plant_grid;
+  Aabb field_box;              // the whole terrain
+  double scene_z_hi = -1e300;  // top of everything drawn (terrain and plants)
+  Aabb overview_box;           // what the top view shows: rows, plants and headland plus 1 m
   GLuint fbo = 0, color_rb = 0, depth_rb = 0;
   int fbo_width = 0, fbo_height = 0;
   float sun[3] = {0, 0, 1};
@@ -348,8 +383,27 @@ struct Renderer::Impl {
   }
 
   // Draws the visible chunks with clip = M * (p - origin) and reads the image back.
-  void draw(const Mat4& M, const double origin[3], double gain, int w, int h, Image& out,
-            RenderStats& stats, bool draw_robot, GLsizei robot_vertices) {
+  // Calls f(chunk) for the chunks of `grid` in the cells of `region` (all chunks when region is
+  // null), in the order the chunks were built, so the draw order is the same either way.
+  template <class F>
+  static void for_chunks(const std::vector<Chunk>& chunks, const ChunkGrid& grid,
+                         const double (*region)[2], F&& f) {
+    if (region == nullptr) {
+      for (const Chunk& c : chunks) f(c);
+      return;
+    }
+    const CellRange r = cells_touching(grid, region[0], region[1]);
+    for (int j = r.j0; j <= r.j1; ++j) {
+      for (int i = r.i0; i <= r.i1; ++i) {
+        const int k = grid.chunk_at[static_cast<std::size_t>(j) * grid.nx + i];
+        if (k >= 0) f(chunks[static_cast<std::size_t>(k)]);
+      }
+    }
+  }
+
+  // region: the world xy box {lo, hi} that holds everything the view can see, or null.
+  void draw(const Mat4& M, const double origin[3], const double (*region)[2], double gain, int w,
+            int h, Image& out, RenderStats& stats, bool draw_robot, GLsizei robot_vertices) {
     auto t0 = std::chrono::steady_clock::now();
     ensure_framebuffer(w, h);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
@@ -378,22 +432,24 @@ struct Renderer::Impl {
     glEnable(GL_POLYGON_OFFSET_FILL);
     glPolygonOffset(1.0f, 2.0f);
     glBindVertexArray(terrain_vao);
-    for (const Chunk& c : terrain_chunks) {
-      if (!box_visible(M, c.box, origin)) continue;
+    for_chunks(terrain_chunks, terrain_grid, region, [&](const Chunk& c) {
+      ++stats.chunks_tested;
+      if (!box_visible(M, c.box, origin)) return;
       glDrawElements(GL_TRIANGLES, c.count, GL_UNSIGNED_INT,
                      reinterpret_cast<void*>(static_cast<std::size_t>(c.first) * sizeof(GLuint)));
       ++stats.chunks_drawn;
       stats.triangles_drawn += c.count / 3;
-    }
+    });
     glDisable(GL_POLYGON_OFFSET_FILL);
     glUniform1i(u_soil, 0);
     glBindVertexArray(plant_vao);
-    for (const Chunk& c : plant_chunks) {
-      if (c.count == 0 || !box_visible(M, c.box, origin)) continue;
+    for_chunks(plant_chunks, plant_grid, region, [&](const Chunk& c) {
+      ++stats.chunks_tested;
+      if (c.count == 0 || !box_visible(M, c.box, origin)) return;
       glDrawArrays(GL_TRIANGLES, c.first, c.count);
       ++stats.chunks_drawn;
       stats.triangles_drawn += c.count / 3;
-    }
+    });
     if (draw_robot && robot_vertices > 0) {
       glBindVertexArray(robot_vao);
       glDrawArrays(GL_TRIANGLES, 0, robot_vertices);
@@ -474,6 +530,13 @@ Renderer::Renderer(const EglContext& context, const Field& field, const Terrain&
   const int cells_per_chunk =
       std::max(1, static_cast<int>(std::lround(kChunkM / terrain.resolution_m)));
   std::vector<GLuint> indices;
+  m.terrain_grid.x0_m = terrain.x0_m;
+  m.terrain_grid.y0_m = terrain.y0_m;
+  m.terrain_grid.cell_m = cells_per_chunk * terrain.resolution_m;
+  m.terrain_grid.nx = (terrain.nx - 1 + cells_per_chunk - 1) / cells_per_chunk;
+  m.terrain_grid.ny = (terrain.ny - 1 + cells_per_chunk - 1) / cells_per_chunk;
+  m.terrain_grid.chunk_at.assign(static_cast<std::size_t>(m.terrain_grid.nx) * m.terrain_grid.ny,
+                                 -1);
   for (int cj = 0; cj < terrain.ny - 1; cj += cells_per_chunk) {
     for (int ci = 0; ci < terrain.nx - 1; ci += cells_per_chunk) {
       Chunk chunk;
@@ -489,6 +552,10 @@ Renderer::Renderer(const EglContext& context, const Field& field, const Terrain&
         }
       }
       chunk.count = static_cast<GLsizei>(indices.size()) - chunk.first;
+      const int cx = ci / cells_per_chunk, cy = cj / cells_per_chunk;
+      m.terrain_grid.chunk_at[static_cast<std::size_t>(cy) * m.terrain_grid.nx + cx] =
+          static_cast<int>(m.terrain_chunks.size());
+      m.terrain_grid.note_overhang(chunk.box, cx, cy);
       m.terrain_chunks.push_back(chunk);
     }
   }
@@ -505,6 +572,7 @@ Renderer::Renderer(const EglContext& context, const Field& field, const Terrain&
   set_vertex_layout();
   glBindVertexArray(0);
 
+  m.scene_z_hi = m.field_box.hi[2];
   const double border_m = field.config.headland_m + 1.0;
   m.overview_box.add(field.min_x_m - border_m, field.min_y_m - border_m, m.field_box.lo[2]);
   m.overview_box.add(field.max_x_m + border_m, field.max_y_m + border_m, m.field_box.hi[2]);
@@ -521,7 +589,14 @@ Renderer::Renderer(const EglContext& context, const Field& field, const Terrain&
     buckets[static_cast<std::size_t>(cy) * chunks_x + cx].push_back(&p);
   }
   std::vector<Vertex> plant_vertices;
-  for (const auto& bucket : buckets) {
+  m.plant_grid.x0_m = terrain.x0_m;
+  m.plant_grid.y0_m = terrain.y0_m;
+  m.plant_grid.cell_m = kChunkM;
+  m.plant_grid.nx = chunks_x;
+  m.plant_grid.ny = chunks_y;
+  m.plant_grid.chunk_at.assign(buckets.size(), -1);
+  for (std::size_t b = 0; b < buckets.size(); ++b) {
+    const auto& bucket = buckets[b];
     if (bucket.empty()) continue;
     Chunk chunk;
     chunk.first = static_cast<GLint>(plant_vertices.size());
@@ -529,6 +604,10 @@ Renderer::Renderer(const EglContext& context, const Field& field, const Terrain&
       append_plant(plant_vertices, chunk.box, *p, terrain.height_at(p->x_m, p->y_m), field.config);
     }
     chunk.count = static_cast<GLsizei>(plant_vertices.size()) - chunk.first;
+    m.plant_grid.chunk_at[b] = static_cast<int>(m.plant_chunks.size());
+    m.plant_grid.note_overhang(chunk.box, static_cast<int>(b % chunks_x),
+                               static_cast<int>(b / chunks_x));
+    m.scene_z_hi = std::max(m.scene_z_hi, chunk.box.hi[2]);
     m.plant_chunks.push_back(chunk);
   }
   glGenVertexArrays(1, &m.plant_vao);
@@ -600,7 +679,43 @@ void Renderer::render_camera(const CameraSetup& camera, const double T[16], doub
   proj[10] = (f + n) / (f - n);
   proj[11] = -2.0 * f * n / (f - n);
   proj[14] = 1.0;
-  m.draw(multiply(proj, view), origin, gain, k.width_px, k.height_px, out, stats_, false, 0);
+  // The part of the view frustum between the lowest ground and the top of the plants: its xy
+  // box holds everything the camera can see. Its corners are the frustum's corners inside
+  // that slab and the points where the frustum's edges cross the slab's planes.
+  double corners[8][3];
+  for (int c = 0; c < 8; ++c) {
+    const double depth = c < 4 ? n : f;
+    const double u = (c & 1) ? w - 0.5 : -0.5, v = (c & 2) ? h - 0.5 : -0.5;
+    const double p_c[3] = {(u - k.cx_px) / k.fx_px * depth, (v - k.cy_px) / k.fy_px * depth, depth};
+    for (int r = 0; r < 3; ++r) {
+      corners[c][r] = origin[r];
+      for (int j = 0; j < 3; ++j) corners[c][r] += R_wc[r * 3 + j] * p_c[j];
+    }
+  }
+  static const int edges[12][2] = {{0, 1}, {2, 3}, {0, 2}, {1, 3}, {4, 5}, {6, 7},
+                                   {4, 6}, {5, 7}, {0, 4}, {1, 5}, {2, 6}, {3, 7}};
+  const double z_lo = m.field_box.lo[2] - 1e-3, z_hi = m.scene_z_hi + 1e-3;
+  double region[2][2] = {{1e300, 1e300}, {-1e300, -1e300}};
+  auto add = [&](double x, double y) {
+    region[0][0] = std::min(region[0][0], x);
+    region[0][1] = std::min(region[0][1], y);
+    region[1][0] = std::max(region[1][0], x);
+    region[1][1] = std::max(region[1][1], y);
+  };
+  for (const auto& c : corners) {
+    if (c[2] >= z_lo && c[2] <= z_hi) add(c[0], c[1]);
+  }
+  for (const auto& e : edges) {
+    const double* a = corners[e[0]];
+    const double* b = corners[e[1]];
+    for (double z : {z_lo, z_hi}) {
+      if ((a[2] - z) * (b[2] - z) >= 0.0) continue;
+      const double t = (z - a[2]) / (b[2] - a[2]);
+      add(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]));
+    }
+  }
+  m.draw(multiply(proj, view), origin, region, gain, k.width_px, k.height_px, out, stats_, false,
+         0);
 }
 
 void Renderer::render_topdown(const RobotDescription& robot, const double T[16], int max_side_px,
@@ -662,7 +777,7 @@ void Renderer::render_topdown(const RobotDescription& robot, const double T[16],
   M[11] = 1.0 + 2.0 * z_lo / (z_hi - z_lo);
   M[15] = 1.0;
   const double origin[3] = {0.0, 0.0, 0.0};
-  m.draw(M, origin, 1.0, w, h, out, stats_, true, static_cast<GLsizei>(verts.size()));
+  m.draw(M, origin, nullptr, 1.0, w, h, out, stats_, true, static_cast<GLsizei>(verts.size()));
 }
 
 }  // namespace cropnav::sim

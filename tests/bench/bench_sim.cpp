@@ -131,6 +131,7 @@ void BM_RenderFrame(benchmark::State& state) {
   state.counters["convert_ms"] = convert_s * per_frame_ms;
   state.counters["chunks_drawn"] = renderer.last_stats().chunks_drawn;
   state.counters["chunks_total"] = renderer.last_stats().chunks_total;
+  state.counters["chunks_tested"] = renderer.last_stats().chunks_tested;
   state.counters["triangles"] = static_cast<double>(renderer.last_stats().triangles_drawn);
   state.counters["plants"] = static_cast<double>(field.plants.size());
 }

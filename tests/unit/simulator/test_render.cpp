@@ -176,8 +176,12 @@ TEST_CASE("frustum culling: the work of a frame does not grow with the field", "
   };
   const sim::RenderStats small = drawn(4), large = drawn(32);
   INFO("drawn " << small.chunks_drawn << "/" << small.chunks_total << " vs " << large.chunks_drawn
-                << "/" << large.chunks_total);
+                << "/" << large.chunks_total << ", tested " << small.chunks_tested << " vs "
+                << large.chunks_tested);
   CHECK(large.chunks_total > 2 * small.chunks_total);
   CHECK(large.chunks_drawn <= small.chunks_drawn + 2);
+  // Only the chunks under the view are even looked at, however large the field.
+  CHECK(large.chunks_tested <= small.chunks_tested + 4);
+  CHECK(large.chunks_tested < large.chunks_total / 20);
   CHECK(large.triangles_drawn < 2 * small.triangles_drawn);
 }

@@ -41,6 +41,7 @@ struct RenderOptions {
 
 struct RenderStats {
   int chunks_total = 0;
+  int chunks_tested = 0;  // chunks under the view's ground box, tested against the frustum
   int chunks_drawn = 0;
   long triangles_drawn = 0;
   // Wall time of the last frame's stages, seconds: GL calls, rasterising (glFinish), pixel
