@@ -74,7 +74,7 @@ struct Aabb {
 
 struct Chunk {
   Aabb box;
-  GLint first = 0;  // first index (terrain) or vertex (plants)
+  GLint first = 0;  // first index (terrain; each plant chunk has a buffer of its own)
   GLsizei count = 0;
 };
 
@@ -348,7 +348,19 @@ struct Renderer::Impl {
   GLuint program = 0;
   GLint u_clip = -1, u_origin = -1, u_sun = -1, u_ambient = -1, u_gain = -1, u_soil = -1;
   GLuint terrain_vao = 0, terrain_vbo = 0, terrain_ibo = 0;
-  GLuint plant_vao = 0, plant_vbo = 0;
+  // Plant geometry is built when a chunk comes into view and dropped when it has not been
+  // drawn for a while (least recently used first), so memory stays bounded however large the
+  // field: a chunk's vertices are the same whenever they are rebuilt (seeded per plant).
+  static constexpr std::size_t kMaxResidentPlantChunks = 128;
+  FieldConfig field_config;
+  std::vector<Plant> plants;
+  std::vector<double> plant_ground_z;
+  std::vector<std::vector<std::uint32_t>> plant_chunk_members;  // plant indices per chunk
+  std::vector<GLuint> plant_chunk_vao, plant_chunk_vbo;         // 0: not resident
+  std::vector<long> plant_chunk_used;                           // frame it was last drawn
+  std::vector<std::size_t> resident_plant_chunks;
+  long frame_counter = 0;
+  std::vector<Vertex> scratch;
   GLuint robot_vao = 0, robot_vbo = 0;
   std::vector<Chunk> terrain_chunks, plant_chunks;
   ChunkGrid terrain_grid, plant_grid;
@@ -383,6 +395,42 @@ struct Renderer::Impl {
   }
 
   // Draws the visible chunks with clip = M * (p - origin) and reads the image back.
+  void make_resident(std::size_t k) {
+    if (plant_chunk_vbo[k] != 0) return;
+    scratch.clear();
+    Aabb box;
+    for (std::uint32_t i : plant_chunk_members[k]) {
+      append_plant(scratch, box, plants[i], plant_ground_z[i], field_config);
+    }
+    glGenVertexArrays(1, &plant_chunk_vao[k]);
+    glBindVertexArray(plant_chunk_vao[k]);
+    glGenBuffers(1, &plant_chunk_vbo[k]);
+    glBindBuffer(GL_ARRAY_BUFFER, plant_chunk_vbo[k]);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(scratch.size() * sizeof(Vertex)),
+                 scratch.data(), GL_STATIC_DRAW);
+    set_vertex_layout();
+    resident_plant_chunks.push_back(k);
+  }
+
+  void release_plant_chunk(std::size_t k) {
+    glDeleteBuffers(1, &plant_chunk_vbo[k]);
+    glDeleteVertexArrays(1, &plant_chunk_vao[k]);
+    plant_chunk_vbo[k] = plant_chunk_vao[k] = 0;
+  }
+
+  // Drops the least recently drawn chunks beyond the limit (never one drawn this frame).
+  void evict_plant_chunks() {
+    if (resident_plant_chunks.size() <= kMaxResidentPlantChunks) return;
+    std::sort(
+        resident_plant_chunks.begin(), resident_plant_chunks.end(),
+        [&](std::size_t a, std::size_t b) { return plant_chunk_used[a] > plant_chunk_used[b]; });
+    while (resident_plant_chunks.size() > kMaxResidentPlantChunks &&
+           plant_chunk_used[resident_plant_chunks.back()] < frame_counter) {
+      release_plant_chunk(resident_plant_chunks.back());
+      resident_plant_chunks.pop_back();
+    }
+  }
+
   // Calls f(chunk) for the chunks of `grid` in the cells of `region` (all chunks when region is
   // null), in the order the chunks were built, so the draw order is the same either way.
   template <class F>
@@ -442,14 +490,19 @@ struct Renderer::Impl {
     });
     glDisable(GL_POLYGON_OFFSET_FILL);
     glUniform1i(u_soil, 0);
-    glBindVertexArray(plant_vao);
+    ++frame_counter;
     for_chunks(plant_chunks, plant_grid, region, [&](const Chunk& c) {
       ++stats.chunks_tested;
       if (c.count == 0 || !box_visible(M, c.box, origin)) return;
-      glDrawArrays(GL_TRIANGLES, c.first, c.count);
+      const std::size_t k = static_cast<std::size_t>(&c - plant_chunks.data());
+      make_resident(k);
+      plant_chunk_used[k] = frame_counter;
+      glBindVertexArray(plant_chunk_vao[k]);
+      glDrawArrays(GL_TRIANGLES, 0, c.count);
       ++stats.chunks_drawn;
       stats.triangles_drawn += c.count / 3;
     });
+    evict_plant_chunks();
     if (draw_robot && robot_vertices > 0) {
       glBindVertexArray(robot_vao);
       glDrawArrays(GL_TRIANGLES, 0, robot_vertices);
@@ -582,13 +635,17 @@ Renderer::Renderer(const EglContext& context, const Field& field, const Terrain&
       static_cast<int>(std::ceil((terrain.x_max_m() - terrain.x0_m) / kChunkM)) + 1;
   const int chunks_y =
       static_cast<int>(std::ceil((terrain.y_max_m() - terrain.y0_m) / kChunkM)) + 1;
-  std::vector<std::vector<const Plant*>> buckets(static_cast<std::size_t>(chunks_x) * chunks_y);
-  for (const Plant& p : field.plants) {
+  std::vector<std::vector<std::uint32_t>> buckets(static_cast<std::size_t>(chunks_x) * chunks_y);
+  m.field_config = field.config;
+  m.plants = field.plants;
+  m.plant_ground_z.resize(m.plants.size());
+  for (std::size_t i = 0; i < m.plants.size(); ++i) {
+    const Plant& p = m.plants[i];
+    m.plant_ground_z[i] = terrain.height_at(p.x_m, p.y_m);
     const int cx = std::clamp(static_cast<int>((p.x_m - terrain.x0_m) / kChunkM), 0, chunks_x - 1);
     const int cy = std::clamp(static_cast<int>((p.y_m - terrain.y0_m) / kChunkM), 0, chunks_y - 1);
-    buckets[static_cast<std::size_t>(cy) * chunks_x + cx].push_back(&p);
+    buckets[static_cast<std::size_t>(cy) * chunks_x + cx].push_back(static_cast<std::uint32_t>(i));
   }
-  std::vector<Vertex> plant_vertices;
   m.plant_grid.x0_m = terrain.x0_m;
   m.plant_grid.y0_m = terrain.y0_m;
   m.plant_grid.cell_m = kChunkM;
@@ -598,25 +655,25 @@ Renderer::Renderer(const EglContext& context, const Field& field, const Terrain&
   for (std::size_t b = 0; b < buckets.size(); ++b) {
     const auto& bucket = buckets[b];
     if (bucket.empty()) continue;
+    // Built once here for its box and size only; the vertices are made again when drawn.
     Chunk chunk;
-    chunk.first = static_cast<GLint>(plant_vertices.size());
-    for (const Plant* p : bucket) {
-      append_plant(plant_vertices, chunk.box, *p, terrain.height_at(p->x_m, p->y_m), field.config);
+    m.scratch.clear();
+    for (std::uint32_t i : bucket) {
+      append_plant(m.scratch, chunk.box, m.plants[i], m.plant_ground_z[i], field.config);
     }
-    chunk.count = static_cast<GLsizei>(plant_vertices.size()) - chunk.first;
+    chunk.count = static_cast<GLsizei>(m.scratch.size());
+    m.plant_chunk_members.push_back(bucket);
     m.plant_grid.chunk_at[b] = static_cast<int>(m.plant_chunks.size());
     m.plant_grid.note_overhang(chunk.box, static_cast<int>(b % chunks_x),
                                static_cast<int>(b / chunks_x));
     m.scene_z_hi = std::max(m.scene_z_hi, chunk.box.hi[2]);
     m.plant_chunks.push_back(chunk);
   }
-  glGenVertexArrays(1, &m.plant_vao);
-  glBindVertexArray(m.plant_vao);
-  glGenBuffers(1, &m.plant_vbo);
-  glBindBuffer(GL_ARRAY_BUFFER, m.plant_vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(plant_vertices.size() * sizeof(Vertex)),
-               plant_vertices.empty() ? nullptr : plant_vertices.data(), GL_STATIC_DRAW);
-  set_vertex_layout();
+  m.plant_chunk_vao.assign(m.plant_chunks.size(), 0);
+  m.plant_chunk_vbo.assign(m.plant_chunks.size(), 0);
+  m.plant_chunk_used.assign(m.plant_chunks.size(), -1);
+  m.scratch.clear();
+  m.scratch.shrink_to_fit();
   glGenVertexArrays(1, &m.robot_vao);
   glBindVertexArray(m.robot_vao);
   glGenBuffers(1, &m.robot_vbo);
@@ -635,10 +692,11 @@ Renderer::~Renderer() {
     return;  // context gone: nothing to free
   }
   glDeleteProgram(m.program);
-  const GLuint buffers[] = {m.terrain_vbo, m.terrain_ibo, m.plant_vbo, m.robot_vbo};
-  glDeleteBuffers(4, buffers);
-  const GLuint arrays[] = {m.terrain_vao, m.plant_vao, m.robot_vao};
-  glDeleteVertexArrays(3, arrays);
+  for (std::size_t k : m.resident_plant_chunks) m.release_plant_chunk(k);
+  const GLuint buffers[] = {m.terrain_vbo, m.terrain_ibo, m.robot_vbo};
+  glDeleteBuffers(3, buffers);
+  const GLuint arrays[] = {m.terrain_vao, m.robot_vao};
+  glDeleteVertexArrays(2, arrays);
   if (m.fbo != 0) {
     glDeleteFramebuffers(1, &m.fbo);
     const GLuint rbs[] = {m.color_rb, m.depth_rb};

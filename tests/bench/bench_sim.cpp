@@ -99,7 +99,8 @@ BENCHMARK(BM_SimPhysicsTick)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// One 640x480 frame from the front camera in the middle of the field's middle row.
+// One 640x480 frame from the front camera in the middle of the field's middle row, for 4, 32
+// and 200 rows: the frame must not cost more on a larger field.
 void BM_RenderFrame(benchmark::State& state) {
   sim::FieldConfig config;
   config.rows = static_cast<int>(state.range(0));
@@ -138,6 +139,7 @@ void BM_RenderFrame(benchmark::State& state) {
 BENCHMARK(BM_RenderFrame)
     ->Arg(4)
     ->Arg(32)
+    ->Arg(200)
     ->ArgName("rows")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
