@@ -114,10 +114,22 @@ TEST_CASE("evaluator: metrics.json has exactly the issue's keys", "[evaluator]")
   for (auto it = std::sregex_iterator(json.begin(), json.end(), key_re);
        it != std::sregex_iterator(); ++it)
     keys.insert((*it)[1]);
-  const std::set<std::string> expected = {
-      "completed",    "stop_reason", "rows_total",           "rows_visited",     "visited_pct",
-      "mean_dist_cm", "std_dist_cm", "missed_crops_per_row", "maneuver_space_m", "path_length_m",
-      "sim_time_s",   "wall_time_s", "real_time_factor"};
+  const std::set<std::string> expected = {"completed",
+                                          "stop_reason",
+                                          "stop_code",
+                                          "rows_total",
+                                          "rows_visited",
+                                          "visited_pct",
+                                          "mean_dist_cm",
+                                          "std_dist_cm",
+                                          "missed_crops_per_row",
+                                          "maneuver_space_m",
+                                          "path_length_m",
+                                          "sim_time_s",
+                                          "wall_time_s",
+                                          "real_time_factor",
+                                          "commands_sanitized",
+                                          "ticks_without_control"};
   CHECK(keys == expected);
   CHECK(json.find("\"completed\": true") != std::string::npos);
   CHECK(json.find("field \\\"done\\\"") != std::string::npos);
