@@ -21,8 +21,8 @@
 #include "cropnav/core/host.hpp"
 #include "cropnav/core/navigation.hpp"
 #include "cropnav/core/trajectory.hpp"
+#include "cropnav/tools/run_plots.hpp"
 #include "nav_overlay.hpp"
-#include "run_plots.hpp"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -362,7 +362,8 @@ int run_command(const std::vector<std::string>& args) {
     std::string picture_warnings = imagery.finish();
     if (!no_pictures) {
       std::string warning;
-      if (!write_run_plots(out_dir, record, truth, EvaluatorOptions{}.cover_radius_m, warning)) {
+      if (!tools::write_run_plots(out_dir, record, truth, EvaluatorOptions{}.cover_radius_m,
+                                  warning)) {
         picture_warnings += warning;
       }
     }

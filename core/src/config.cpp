@@ -14,21 +14,14 @@
 #include <sstream>
 
 #include "cropnav/core/host.hpp"
+#include "cropnav/core/source_location.hpp"
 
 namespace cropnav {
 namespace {
 
 namespace fs = boost::filesystem;
 
-struct Location {
-  std::string file;  // or "--set KEY=VALUE"
-  int line = 0;      // 1-based; 0 when unknown
-  int column = 0;
-  std::string str() const {
-    if (line <= 0) return file;
-    return file + ":" + std::to_string(line) + ":" + std::to_string(column);
-  }
-};
+using Location = SourceLocation;  // file or "--set KEY=VALUE", line and column
 
 struct Node {
   enum class Kind { kNull, kScalar, kMap, kSeq } kind = Kind::kNull;
@@ -63,14 +56,7 @@ const char* kind_text(const Node& node) {
 }
 
 [[noreturn]] void fail(const Location& loc, const std::string& key_path, const std::string& what) {
-  std::string message = loc.str() + ": ";
-  if (!key_path.empty()) message += key_path + ": ";
-  throw ConfigError(message + what);
-}
-
-Location mark_location(const std::string& file, const YAML::Mark& mark) {
-  if (mark.is_null()) return Location{file, 0, 0};
-  return Location{file, mark.line + 1, mark.column + 1};
+  throw_config_error(loc, key_path, what);
 }
 
 Node convert(const YAML::Node& yaml, const std::string& file) {

@@ -3,13 +3,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
+#include <cstdlib>
 #include <iomanip>
 #include <limits>
 #include <map>
 #include <ostream>
 #include <sstream>
 #include <unordered_map>
+
+#include "cropnav/core/text_format.hpp"
 
 namespace cropnav {
 
@@ -137,6 +139,18 @@ class SegmentGrid {
 
 // ---------------------------------------------------------------- metrics
 
+std::vector<bool> crop_coverage(const GroundTruth& truth, const RunRecord& record,
+                                double cover_radius_m) {
+  std::vector<bool> covered(truth.plants.size(), false);
+  const SegmentGrid grid(record.samples, std::max(0.05, cover_radius_m));
+  for (size_t i = 0; i < truth.plants.size(); ++i) {
+    const GroundTruthPlant& p = truth.plants[i];
+    if (p.row < 0) continue;  // weeds
+    covered[i] = grid.nearest(p.x_m, p.y_m) <= cover_radius_m;
+  }
+  return covered;
+}
+
 RunMetrics evaluate_run(const GroundTruth& truth, const RunRecord& record,
                         const EvaluatorOptions& options) {
   RunMetrics m;
@@ -151,12 +165,13 @@ RunMetrics evaluate_run(const GroundTruth& truth, const RunRecord& record,
 
   // Missed crops: a crop is covered when the path passes within cover_radius_m.
   m.rows.assign(truth.rows.size(), RowReport{});
-  const SegmentGrid grid(samples, std::max(0.05, options.cover_radius_m));
-  for (const GroundTruthPlant& p : truth.plants) {
+  const std::vector<bool> covered = crop_coverage(truth, record, options.cover_radius_m);
+  for (size_t i = 0; i < truth.plants.size(); ++i) {
+    const GroundTruthPlant& p = truth.plants[i];
     if (p.row < 0 || p.row >= m.rows_total) continue;  // weeds
     RowReport& r = m.rows[p.row];
     ++r.crops;
-    if (!(grid.nearest(p.x_m, p.y_m) <= options.cover_radius_m)) ++r.missed;
+    if (!covered[i]) ++r.missed;
   }
   int missed_total = 0;
   for (RowReport& r : m.rows) {
@@ -263,60 +278,86 @@ RunMetrics evaluate_run(const GroundTruth& truth, const RunRecord& record,
 }
 
 namespace {
-std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  std::ostringstream s;
-  s << std::setprecision(10) << v;
-  return s.str();
-}
+
+std::string flag_text(bool value) { return value ? "true" : "false"; }
+
+// One row per metric: key, label, unit, type, decimals, aggregated, plotted, summary row, value.
+#define CROPNAV_REAL(field) [](const RunMetrics& m) { return json_number(m.field); }
+#define CROPNAV_COUNT(field) [](const RunMetrics& m) { return std::to_string(m.field); }
+const std::vector<MetricSpec> kSchema = {
+    {"completed", "completed", "", MetricType::kFlag, 0, false, false, SummaryRow::kNever,
+     [](const RunMetrics& m) { return flag_text(m.completed); }},
+    {"stop_reason", "stop reason", "", MetricType::kText, 0, false, false, SummaryRow::kNever,
+     [](const RunMetrics& m) { return m.stop_reason; }},
+    {"stop_code", "stop code", "", MetricType::kText, 0, false, false, SummaryRow::kNever,
+     [](const RunMetrics& m) { return m.stop_code; }},
+    {"rows_total", "rows in the field", "", MetricType::kCount, 0, false, false,
+     SummaryRow::kWithTruth, CROPNAV_COUNT(rows_total)},
+    {"rows_visited", "rows visited", "", MetricType::kCount, 0, false, false,
+     SummaryRow::kWithTruth, CROPNAV_COUNT(rows_visited)},
+    {"visited_pct", "rows visited", "%", MetricType::kReal, 1, true, true, SummaryRow::kWithTruth,
+     CROPNAV_REAL(visited_pct)},
+    {"mean_dist_cm", "mean distance to the row", "cm", MetricType::kReal, 2, true, true,
+     SummaryRow::kWithTruth, CROPNAV_REAL(mean_dist_cm)},
+    {"std_dist_cm", "std of the distance", "cm", MetricType::kReal, 2, true, false,
+     SummaryRow::kWithTruth, CROPNAV_REAL(std_dist_cm)},
+    {"missed_crops_per_row", "missed crops per row", "", MetricType::kReal, 2, true, false,
+     SummaryRow::kWithTruth, CROPNAV_REAL(missed_crops_per_row)},
+    {"maneuver_space_m", "maneuvering space", "m", MetricType::kReal, 2, true, false,
+     SummaryRow::kWithTruth, CROPNAV_REAL(maneuver_space_m)},
+    {"path_length_m", "path length", "m", MetricType::kReal, 1, false, false,
+     SummaryRow::kWithTruth, CROPNAV_REAL(path_length_m)},
+    {"sim_time_s", "simulated time", "s", MetricType::kReal, 1, false, false, SummaryRow::kAlways,
+     CROPNAV_REAL(sim_time_s)},
+    {"wall_time_s", "wall time", "s", MetricType::kReal, 1, false, false, SummaryRow::kAlways,
+     CROPNAV_REAL(wall_time_s)},
+    {"real_time_factor", "real-time factor", "x", MetricType::kReal, 2, true, false,
+     SummaryRow::kAlways, CROPNAV_REAL(real_time_factor)},
+    {"commands_sanitized", "commands sanitised (non-finite)", "", MetricType::kCount, 0, false,
+     false, SummaryRow::kWhenNonZero, CROPNAV_COUNT(commands_sanitized)},
+    {"ticks_without_control", "ticks without valid control", "", MetricType::kCount, 0, false,
+     false, SummaryRow::kWhenNonZero, CROPNAV_COUNT(ticks_without_control)},
+};
+#undef CROPNAV_REAL
+#undef CROPNAV_COUNT
+
 }  // namespace
 
+const std::vector<MetricSpec>& run_metric_schema() { return kSchema; }
+
+const MetricSpec* find_metric(const std::string& key) {
+  for (const MetricSpec& spec : kSchema)
+    if (key == spec.key) return &spec;
+  return nullptr;
+}
+
+std::string metric_title(const MetricSpec& spec) {
+  std::string title = spec.label;
+  if (*spec.unit != '\0') title.append(" (").append(spec.unit).append(")");
+  return title;
+}
+
+std::string format_metric_value(const MetricSpec& spec, const std::string& value_text) {
+  if (spec.type != MetricType::kReal && spec.type != MetricType::kCount) return value_text;
+  char* end = nullptr;
+  const double number = std::strtod(value_text.c_str(), &end);
+  if (value_text.empty() || end != value_text.c_str() + value_text.size() || !std::isfinite(number))
+    return value_text;
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(spec.decimals) << number;
+  return out.str();
+}
+
 std::string metrics_to_json(const RunMetrics& m) {
-  std::ostringstream j;
-  j << "{\n"
-    << "  \"completed\": " << (m.completed ? "true" : "false") << ",\n"
-    << "  \"stop_reason\": " << json_string(m.stop_reason) << ",\n"
-    << "  \"stop_code\": " << json_string(m.stop_code) << ",\n"
-    << "  \"rows_total\": " << m.rows_total << ",\n"
-    << "  \"rows_visited\": " << m.rows_visited << ",\n"
-    << "  \"visited_pct\": " << json_number(m.visited_pct) << ",\n"
-    << "  \"mean_dist_cm\": " << json_number(m.mean_dist_cm) << ",\n"
-    << "  \"std_dist_cm\": " << json_number(m.std_dist_cm) << ",\n"
-    << "  \"missed_crops_per_row\": " << json_number(m.missed_crops_per_row) << ",\n"
-    << "  \"maneuver_space_m\": " << json_number(m.maneuver_space_m) << ",\n"
-    << "  \"path_length_m\": " << json_number(m.path_length_m) << ",\n"
-    << "  \"sim_time_s\": " << json_number(m.sim_time_s) << ",\n"
-    << "  \"wall_time_s\": " << json_number(m.wall_time_s) << ",\n"
-    << "  \"real_time_factor\": " << json_number(m.real_time_factor) << ",\n"
-    << "  \"commands_sanitized\": " << m.commands_sanitized << ",\n"
-    << "  \"ticks_without_control\": " << m.ticks_without_control << "\n"
-    << "}\n";
-  return j.str();
+  std::string json = "{\n";
+  for (size_t i = 0; i < kSchema.size(); ++i) {
+    const MetricSpec& spec = kSchema[i];
+    const std::string value = spec.value_text(m);
+    json.append("  ").append(json_quote(spec.key)).append(": ");
+    json.append(spec.type == MetricType::kText ? json_quote(value) : value);
+    json.append(i + 1 < kSchema.size() ? ",\n" : "\n");
+  }
+  return json + "}\n";
 }
 
 }  // namespace cropnav

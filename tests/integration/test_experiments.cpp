@@ -1,4 +1,4 @@
-// Experiments end to end (issue 6): `cropnav sweep` runs real `cropnav run` processes on the
+// Experiments end to end: `cropnav sweep` runs real `cropnav run` processes on the
 // tiny field, resumes, records failures, and `cropnav report` turns the results into HTML.
 #include <catch2/catch.hpp>
 #include <cstdlib>
@@ -47,7 +47,9 @@ TEST_CASE("sweep: a grid of real runs, two at a time, resumable, with tables and
           "[integration][sweep]") {
   const fs::path dir = write_sweep("grid", std::string("seeds: [0]\nset:\n") + kLowRes +
                                                "grid:\n  navigation.forward_speed_mps: [0.4, 0.5]\n"
-                                               "paper_range: [0.45, 0.5]\n");
+                                               "paper:\n  source: a test\n  claim: every row "
+                                               "at 0.45-0.5 m/s\n  range: [0.45, 0.5]\n"
+                                               "  metric: visited_pct\n  value: 100\n");
   const fs::path out = dir / "out";
   const auto first =
       cropnav_cmd("sweep " + (dir / "sweep.yaml").string() + " --jobs 2 --out " + out.string());
@@ -80,6 +82,11 @@ TEST_CASE("sweep: a grid of real runs, two at a time, resumable, with tables and
   CHECK(html.find("data:image/png;base64,") != std::string::npos);
   CHECK(html.find("run_0001") != std::string::npos);
   CHECK(html.find("src=\"http") == std::string::npos);
+  // The paper comparison is this sweep file's own claim: the one setting in its range visited
+  // every row.
+  CHECK(html.find("a test: every row at 0.45-0.5 m/s") != std::string::npos);
+  CHECK(html.find("<td>1</td><td>100.0</td><td>100.0</td>") != std::string::npos);
+  CHECK(html.find("Fig. 7") == std::string::npos);
   const auto run_report = cropnav_cmd("report " + (out / "runs" / "run_0000").string());
   CHECK(run_report.exit_code == 0);
   const std::string run_html = slurp(out / "runs" / "run_0000" / "report.html");
@@ -101,6 +108,9 @@ TEST_CASE("sweep: a run over its time limit is killed, recorded as failed, the s
   INFO(summary);
   CHECK(summary.find(",124\n") != std::string::npos);
   CHECK(slurp(out / "runs" / "run_0000" / "log.txt").find("run time limit") != std::string::npos);
+  // No claim declared: the report compares with no paper.
+  REQUIRE(cropnav_cmd("report " + out.string()).exit_code == 0);
+  CHECK(slurp(out / "report.html").find("<h2>Paper</h2>") == std::string::npos);
 }
 
 TEST_CASE("sweep and report refuse bad input with exit 2 and say where", "[integration][sweep]") {

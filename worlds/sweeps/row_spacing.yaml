@@ -12,5 +12,11 @@ set:
 grid:
   navigation.row_spacing: [assumed, estimate]
   world.field.row_spacing_m: {from: 0.20, to: 0.80, step: 0.05}
-paper_range: [0.40, 0.60]
 x_label: "actual row distance (m); assumed 0.50"
+paper:
+  source: "Ahmadi et al., ICRA 2020, Fig. 7 (bottom)"
+  claim: "100 % rows visited for row distances of 40–60 cm with 50 cm assumed (the paper's
+    navigation is this sweep's `assumed` mode)."
+  range: [0.40, 0.60]
+  metric: visited_pct
+  value: 100

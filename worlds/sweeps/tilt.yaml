@@ -12,5 +12,10 @@ set:
 grid:
   # The back camera mirrors the front camera's tilt (robots/README.md).
   robot.params.front_camera.tilt_deg: {from: 50, to: 90, step: 2.5}
-paper_range: [62, 80]
 x_label: "actual camera tilt (deg); assumed 75"
+paper:
+  source: "Ahmadi et al., ICRA 2020, Fig. 7 (top)"
+  claim: "100 % rows visited for an actual camera tilt of 62°–80° with 75° assumed."
+  range: [62, 80]
+  metric: visited_pct
+  value: 100

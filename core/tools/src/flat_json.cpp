@@ -1,6 +1,7 @@
 #include "cropnav/tools/flat_json.hpp"
 
 #include <cctype>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -38,10 +39,20 @@ bool read_string(Cursor& c, std::string& out) {
         case 't':
           out += '\t';
           break;
-        case 'u':
-          c.pos += 4;  // non-ASCII escapes are not written by cropnav; keep a placeholder
-          out += '?';
+        case 'r':
+          out += '\r';
           break;
+        case 'u': {
+          // cropnav writes \u only for control characters (json_quote); others become '?'.
+          const std::string hex = c.text.substr(c.pos, 4);
+          c.pos += 4;
+          char* end = nullptr;
+          const long code = std::strtol(hex.c_str(), &end, 16);
+          out += (hex.size() == 4 && end == hex.c_str() + 4 && code < 0x80)
+                     ? static_cast<char>(code)
+                     : '?';
+          break;
+        }
         default:
           out += esc;
       }

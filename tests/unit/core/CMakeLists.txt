@@ -10,9 +10,3 @@ target_compile_definitions(cropnav_core_tests PRIVATE
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists-nav.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists-nav.cmake)
 endif()
-
-# CLI helpers that stand alone, compiled straight from core/cli.
-cropnav_add_test(cropnav_cli_tools_tests
-  SOURCES test_cli_tools.cpp ${CMAKE_SOURCE_DIR}/core/cli/run_plots.cpp
-  LIBS cropnav::tools Boost::filesystem)
-target_include_directories(cropnav_cli_tools_tests PRIVATE ${CMAKE_SOURCE_DIR}/core/cli)

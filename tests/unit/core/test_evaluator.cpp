@@ -104,23 +104,56 @@ TEST_CASE("evaluator: no ground-truth poses gives zeros, never NaN", "[evaluator
   CHECK(m.missed_crops_per_row == Approx(51.0));
 }
 
-TEST_CASE("evaluator: metrics.json has exactly the issue's keys", "[evaluator]") {
+TEST_CASE("evaluator: metrics.json has exactly the schema's keys, in its order", "[evaluator]") {
   RunMetrics m;
   m.completed = true;
   m.stop_reason = "field \"done\"";
+  m.stop_code = "field_done";
+  m.ticks_without_control = 7;
   const std::string json = metrics_to_json(m);
-  std::set<std::string> keys;
+  std::vector<std::string> keys;
   const std::regex key_re("\"([a-z_]+)\": ");
   for (auto it = std::sregex_iterator(json.begin(), json.end(), key_re);
        it != std::sregex_iterator(); ++it)
-    keys.insert((*it)[1]);
-  const std::set<std::string> expected = {
-      "completed",    "stop_reason", "rows_total",           "rows_visited",     "visited_pct",
-      "mean_dist_cm", "std_dist_cm", "missed_crops_per_row", "maneuver_space_m", "path_length_m",
-      "sim_time_s",   "wall_time_s", "real_time_factor"};
+    keys.push_back((*it)[1]);
+  const std::vector<std::string> expected = {"completed",
+                                             "stop_reason",
+                                             "stop_code",
+                                             "rows_total",
+                                             "rows_visited",
+                                             "visited_pct",
+                                             "mean_dist_cm",
+                                             "std_dist_cm",
+                                             "missed_crops_per_row",
+                                             "maneuver_space_m",
+                                             "path_length_m",
+                                             "sim_time_s",
+                                             "wall_time_s",
+                                             "real_time_factor",
+                                             "commands_sanitized",
+                                             "ticks_without_control"};
   CHECK(keys == expected);
+  std::vector<std::string> schema_keys;
+  for (const MetricSpec& spec : run_metric_schema()) schema_keys.push_back(spec.key);
+  CHECK(schema_keys == expected);
   CHECK(json.find("\"completed\": true") != std::string::npos);
   CHECK(json.find("field \\\"done\\\"") != std::string::npos);
+  CHECK(json.find("\"stop_code\": \"field_done\"") != std::string::npos);
+  CHECK(json.find("\"ticks_without_control\": 7\n}") != std::string::npos);
+}
+
+TEST_CASE("evaluator: the metric schema formats values for people", "[evaluator]") {
+  const MetricSpec* mean = find_metric("mean_dist_cm");
+  REQUIRE(mean != nullptr);
+  CHECK(metric_title(*mean) == "mean distance to the row (cm)");
+  CHECK(format_metric_value(*mean, "0.34567") == "0.35");
+  CHECK(format_metric_value(*mean, "null") == "null");  // not a number: as it is
+  const MetricSpec* rows = find_metric("rows_visited");
+  REQUIRE(rows != nullptr);
+  CHECK(metric_title(*rows) == "rows visited");
+  CHECK(format_metric_value(*rows, "3") == "3");
+  CHECK(format_metric_value(*find_metric("stop_reason"), "time limit") == "time limit");
+  CHECK(find_metric("no_such_metric") == nullptr);
 }
 
 TEST_CASE("evaluator: trajectory.csv has one line per sample and the issue's columns",

@@ -24,9 +24,9 @@ struct RowReport {
 struct RunMetrics {
   bool completed = false;
   std::string stop_reason;
-  std::string stop_code;           // to_string(StopCode) of run_loop.hpp, e.g. "field_done"
-  int commands_sanitized = 0;      // non-finite command components replaced by the limiter
-  int ticks_without_control = 0;   // ticks on which the controller had no valid control
+  std::string stop_code;          // to_string(StopCode) of run_loop.hpp, e.g. "field_done"
+  int commands_sanitized = 0;     // non-finite command components replaced by the limiter
+  int ticks_without_control = 0;  // ticks on which the controller had no valid control
   int rows_total = 0;
   int rows_visited = 0;
   double visited_pct = 0.0;
@@ -50,10 +50,58 @@ struct RunMetrics {
 RunMetrics evaluate_run(const GroundTruth& truth, const RunRecord& record,
                         const EvaluatorOptions& options = {});
 
-/// metrics.json: exactly the keys completed, stop_reason, stop_code, rows_total, rows_visited,
-/// visited_pct, mean_dist_cm, std_dist_cm, missed_crops_per_row, maneuver_space_m,
-/// path_length_m, sim_time_s, wall_time_s, real_time_factor, commands_sanitized,
-/// ticks_without_control.
+/// Which crops `record`'s path covered: one entry per `truth.plants` element, true for a crop
+/// (row >= 0) whose distance to a path segment (consecutive samples with finite poses) is at
+/// most cover_radius_m; weeds are false. evaluate_run() counts missed crops from exactly
+/// this, and the trajectory plot draws it, so the picture and metrics.json agree.
+std::vector<bool> crop_coverage(const GroundTruth& truth, const RunRecord& record,
+                                double cover_radius_m);
+
+// ---------------------------------------------------------------- the metric schema
+
+enum class MetricType { kFlag, kText, kCount, kReal };
+
+/// When the run summary (`cropnav run`'s table) shows a metric as a row of its own.
+enum class SummaryRow {
+  kNever,        // completed and stop_reason make the headline; stop_code is for machines
+  kWithTruth,    // measured against the simulator's ground truth
+  kAlways,       // times
+  kWhenNonZero,  // counters of trouble: shown only when something happened
+};
+
+/// One metric of a run, described once for metrics.json, the sweep tables and plots, the
+/// report and the run summary.
+struct MetricSpec {
+  const char* key;    // metrics.json key and summary.csv column
+  const char* label;  // human name without the unit, e.g. "mean distance to the row"
+  const char* unit;   // "cm", "%", "m", "s", "x" or "" (a plain number)
+  MetricType type;
+  int decimals;        // shown in summaries and reports (metrics.json keeps 10 digits)
+  bool aggregated;     // averaged over seeds in a sweep's aggregate.csv
+  bool sweep_plot;     // a sweep draws it against the swept value
+  SummaryRow summary;  // its row in the run summary
+  // The value as text: numbers as metrics.json writes them, flags "true"/"false", strings
+  // unquoted (what the flat JSON reader gives back for the key).
+  std::string (*value_text)(const RunMetrics&);
+};
+
+/// Every metrics.json key, in file order: completed, stop_reason, stop_code, rows_total,
+/// rows_visited, visited_pct, mean_dist_cm, std_dist_cm, missed_crops_per_row,
+/// maneuver_space_m, path_length_m, sim_time_s, wall_time_s, real_time_factor,
+/// commands_sanitized, ticks_without_control.
+const std::vector<MetricSpec>& run_metric_schema();
+
+/// The schema entry of `key`, or nullptr.
+const MetricSpec* find_metric(const std::string& key);
+
+/// "label (unit)", or the label alone for a plain number.
+std::string metric_title(const MetricSpec& spec);
+
+/// A value in value_text() form for people: numbers with the spec's decimals, anything else
+/// (flags, strings, text that is no number) as it is. Never throws.
+std::string format_metric_value(const MetricSpec& spec, const std::string& value_text);
+
+/// metrics.json: one flat object with every key of run_metric_schema(), in its order.
 std::string metrics_to_json(const RunMetrics& metrics);
 
 /// Signed-free geometry helper: distance from (x, y) to a polyline, and whether the closest

@@ -1,21 +1,20 @@
-#include "run_plots.hpp"
+// Pictures of one run, drawn with gnuplot: trajectory.png (the field from above, rows, covered
+// and missed crops, the path coloured by navigation state, row changes numbered; the paper's
+// Fig. 4) and signals.png (omega, e_X and e_Theta over time with the phases shaded; Fig. 5).
+#include "cropnav/tools/run_plots.hpp"
 
 #include <algorithm>
-#include <boost/filesystem.hpp>
 #include <cmath>
 #include <iomanip>
 #include <limits>
 #include <sstream>
 
+#include "cropnav/core/evaluator.hpp"
 #include "cropnav/tools/gnuplot.hpp"
 
-namespace fs = boost::filesystem;
+namespace fs = std::filesystem;
 
-namespace cropnav::cli {
-using tools::gnuplot_quote;
-using tools::gnuplot_available;
-using tools::run_gnuplot;
-
+namespace cropnav::tools {
 namespace {
 
 // One colour per navigation state, in NavState order: enter, follow, exit, done.
@@ -45,8 +44,11 @@ std::vector<Segment> state_segments(const RunRecord& record) {
   return segments;
 }
 
-std::string trajectory_script(const std::string& png, const RunRecord& record,
-                              const GroundTruth& truth, const std::vector<bool>& covered) {
+}  // namespace
+
+std::string trajectory_plot_script(const fs::path& png, const RunRecord& record,
+                                   const GroundTruth& truth, double cover_radius_m) {
+  const std::vector<bool> covered = crop_coverage(truth, record, cover_radius_m);
   double min_x = std::numeric_limits<double>::max(), max_x = -min_x;
   double min_y = min_x, max_y = -min_x;
   auto extend = [&](double x, double y) {
@@ -68,7 +70,7 @@ std::string trajectory_script(const std::string& png, const RunRecord& record,
   std::ostringstream gp;
   gp << std::setprecision(7);
   gp << "set terminal pngcairo size " << width_px << "," << height_px
-     << " font 'DejaVu Sans,11'\nset output " << gnuplot_quote(png) << "\n"
+     << " font 'DejaVu Sans,11'\nset output " << gnuplot_quote(png.string()) << "\n"
      << "set size ratio -1\nset xlabel 'x (m, east)'\nset ylabel 'y (m, north)'\n"
      << "set key outside right top\nset grid\n"
      << "set title 'trajectory, coloured by navigation state (numbers: row changes)'\n"
@@ -135,11 +137,13 @@ std::string trajectory_script(const std::string& png, const RunRecord& record,
   return gp.str();
 }
 
-std::string signals_script(const std::string& png, const RunRecord& record) {
+namespace {
+
+std::string signals_script(const fs::path& png, const RunRecord& record) {
   std::ostringstream gp;
   gp << std::setprecision(7);
   gp << "set terminal pngcairo size 1400,900 font 'DejaVu Sans,11'\nset output "
-     << gnuplot_quote(png) << "\nset grid\nset key outside right top\n";
+     << gnuplot_quote(png.string()) << "\nset grid\nset key outside right top\n";
   gp << "$SIG << EOD\n";
   const size_t stride = std::max<size_t>(1, record.samples.size() / 20000);
   for (size_t i = 0; i < record.samples.size(); i += stride) {
@@ -178,44 +182,7 @@ std::string signals_script(const std::string& png, const RunRecord& record) {
 
 }  // namespace
 
-std::vector<bool> covered_plants(const GroundTruth& truth, const RunRecord& record,
-                                 double cover_radius_m) {
-  std::vector<bool> covered(truth.plants.size(), false);
-  // Bucket the path on a grid of cover_radius cells, so each plant checks only nearby samples.
-  const double cell = std::max(cover_radius_m, 1e-3);
-  std::vector<std::pair<long long, size_t>> keyed;
-  auto key_of = [&](double x, double y) {
-    const long long ix = static_cast<long long>(std::floor(x / cell));
-    const long long iy = static_cast<long long>(std::floor(y / cell));
-    return ix * 4000037LL + iy;
-  };
-  for (size_t i = 0; i < record.samples.size(); ++i) {
-    if (has_pose(record.samples[i]))
-      keyed.emplace_back(key_of(record.samples[i].x_m, record.samples[i].y_m), i);
-  }
-  std::sort(keyed.begin(), keyed.end());
-  const double r2 = cover_radius_m * cover_radius_m;
-  for (size_t p = 0; p < truth.plants.size(); ++p) {
-    const auto& plant = truth.plants[p];
-    for (int dx = -1; dx <= 1 && !covered[p]; ++dx) {
-      for (int dy = -1; dy <= 1 && !covered[p]; ++dy) {
-        const long long k = key_of(plant.x_m + dx * cell, plant.y_m + dy * cell);
-        auto it = std::lower_bound(keyed.begin(), keyed.end(), std::make_pair(k, size_t{0}));
-        for (; it != keyed.end() && it->first == k; ++it) {
-          const auto& s = record.samples[it->second];
-          const double ddx = s.x_m - plant.x_m, ddy = s.y_m - plant.y_m;
-          if (ddx * ddx + ddy * ddy <= r2) {
-            covered[p] = true;
-            break;
-          }
-        }
-      }
-    }
-  }
-  return covered;
-}
-
-bool write_run_plots(const std::string& dir, const RunRecord& record, const GroundTruth* truth,
+bool write_run_plots(const fs::path& dir, const RunRecord& record, const GroundTruth* truth,
                      double cover_radius_m, std::string& warning) {
   if (!gnuplot_available()) {
     warning = "gnuplot not found (install gnuplot-nox): trajectory.png and signals.png skipped";
@@ -228,19 +195,17 @@ bool write_run_plots(const std::string& dir, const RunRecord& record, const Grou
   bool ok = true;
   std::string error;
   if (truth != nullptr && record.has_truth) {
-    const auto covered = covered_plants(*truth, record, cover_radius_m);
-    if (!run_gnuplot(
-            trajectory_script((fs::path(dir) / "trajectory.png").string(), record, *truth, covered),
-            error)) {
+    if (!run_gnuplot(trajectory_plot_script(dir / "trajectory.png", record, *truth, cover_radius_m),
+                     error)) {
       warning += "trajectory.png: " + error + "; ";
       ok = false;
     }
   }
-  if (!run_gnuplot(signals_script((fs::path(dir) / "signals.png").string(), record), error)) {
+  if (!run_gnuplot(signals_script(dir / "signals.png", record), error)) {
     warning += "signals.png: " + error;
     ok = false;
   }
   return ok;
 }
 
-}  // namespace cropnav::cli
+}  // namespace cropnav::tools
