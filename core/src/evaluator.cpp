@@ -295,7 +295,7 @@ const std::vector<MetricSpec> kSchema = {
      SummaryRow::kWithTruth, CROPNAV_COUNT(rows_total)},
     {"rows_visited", "rows visited", "", MetricType::kCount, 0, false, false,
      SummaryRow::kWithTruth, CROPNAV_COUNT(rows_visited)},
-    {"visited_pct", "rows visited", "%", MetricType::kReal, 1, true, true, SummaryRow::kWithTruth,
+    {"visited_pct", "share of rows visited", "%", MetricType::kReal, 1, true, true, SummaryRow::kWithTruth,
      CROPNAV_REAL(visited_pct)},
     {"mean_dist_cm", "mean distance to the row", "cm", MetricType::kReal, 2, true, true,
      SummaryRow::kWithTruth, CROPNAV_REAL(mean_dist_cm)},

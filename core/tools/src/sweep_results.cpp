@@ -189,11 +189,10 @@ std::string sweep_plot_script(const SweepSpec& spec, const std::vector<SweepGrou
   if (spec.paper && spec.paper->has_range) {
     const PaperClaim& paper = *spec.paper;
     const MetricSpec* claimed = find_metric(paper.metric);
-    std::string label = "paper: " + format_number(paper.value);
-    if (claimed != nullptr) {
-      if (*claimed->unit != '\0') label.append(" ").append(claimed->unit);
-      label.append(" ").append(claimed->label);
-    }
+    std::string label = "paper: ";
+    if (claimed != nullptr) label.append(claimed->label).append(" ");
+    label += format_number(paper.value);
+    if (claimed != nullptr && *claimed->unit != '\0') label.append(" ").append(claimed->unit);
     gp << "set object 1 rect from " << format_number(paper.range_low) << ", graph 0 to "
        << format_number(paper.range_high)
        << ", graph 1 behind fillcolor rgb '#dde8f5' fillstyle solid 1.0 noborder\n"

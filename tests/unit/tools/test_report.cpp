@@ -43,7 +43,8 @@ fs::path finished_sweep(const std::string& name, const std::string& paper) {
 
 }  // namespace
 
-TEST_CASE("report: a sweep's paper comparison comes from its own file's range", "[tools][report]") {
+TEST_CASE("tools: report: a sweep's paper comparison comes from its own file's range",
+          "[tools][report]") {
   const fs::path out = finished_sweep(
       "claim",
       "paper:\n  source: Someone et al. 2020, Fig. 9\n  claim: all rows for a tilt of 60-70 deg\n"
@@ -61,14 +62,15 @@ TEST_CASE("report: a sweep's paper comparison comes from its own file's range", 
   CHECK(fs::file_size(out / "report.html") == html.size());
 }
 
-TEST_CASE("report: a sweep without a declared claim shows no paper comparison", "[tools][report]") {
+TEST_CASE("tools: report: a sweep without a declared claim shows no paper comparison",
+          "[tools][report]") {
   const std::string html = tools::report_html(finished_sweep("no-claim", ""));
   CHECK_THAT(html, !Catch::Contains("<h2>Paper</h2>"));
   CHECK_THAT(html, !Catch::Contains("Ahmadi"));
   CHECK_THAT(html, Catch::Contains("<h2>Every run</h2>"));
 }
 
-TEST_CASE("report: a run's page has every schema metric beside the paper's Table II",
+TEST_CASE("tools: report: a run's page has every schema metric beside the paper's Table II",
           "[tools][report]") {
   const fs::path dir = fs::path(CROPNAV_BINARY_DIR) / "tests" / "tools-report-run";
   fs::remove_all(dir);

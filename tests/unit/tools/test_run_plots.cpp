@@ -52,7 +52,8 @@ struct SparseRun {
 
 }  // namespace
 
-TEST_CASE("crop coverage: distance to the path's segments, not to its samples", "[tools][plots]") {
+TEST_CASE("tools: crop coverage: distance to the path's segments, not to its samples",
+          "[tools][plots]") {
   const SparseRun run;
   const auto covered = crop_coverage(run.truth, run.record, 0.10);
   REQUIRE(covered.size() == 5);
@@ -67,7 +68,7 @@ TEST_CASE("crop coverage: distance to the path's segments, not to its samples", 
   CHECK_FALSE(crop_coverage(gap.truth, gap.record, 0.10)[0]);
 }
 
-TEST_CASE("trajectory plot: covered and missed crops are exactly the evaluator's",
+TEST_CASE("tools: trajectory plot: covered and missed crops are exactly the evaluator's",
           "[tools][plots]") {
   const SparseRun run;
   const RunMetrics m = evaluate_run(run.truth, run.record, EvaluatorOptions{0.10, 5});

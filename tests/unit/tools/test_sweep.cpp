@@ -52,7 +52,8 @@ std::string metrics(bool completed, double visited_pct, double mean_dist_cm) {
 
 }  // namespace
 
-TEST_CASE("sweep files: every mistake names file:line:column and the key path", "[tools][sweep]") {
+TEST_CASE("tools: sweep files: every mistake names file:line:column and the key path",
+          "[tools][sweep]") {
   CHECK_THAT(
       load_error("scenario: a.yaml\nseeds: [0, 1.5]\n"),
       Catch::Contains("sweep.yaml:2:12: seeds: expected integers") && Catch::Contains("'1.5'"));
@@ -93,7 +94,7 @@ TEST_CASE("sweep files: every mistake names file:line:column and the key path", 
              Catch::Contains("paper: metric and value compare the sweep inside a range"));
 }
 
-TEST_CASE("sweep expansion: the last axis changes fastest, every setting has every seed",
+TEST_CASE("tools: sweep expansion: the last axis changes fastest, every setting has every seed",
           "[tools][sweep]") {
   const fs::path dir = scratch("expand");
   const fs::path file = sweep_file(dir,
@@ -130,7 +131,7 @@ TEST_CASE("sweep expansion: the last axis changes fastest, every setting has eve
                        "front.tilt_deg=65 --set back.tilt_deg=65");
 }
 
-TEST_CASE("sweep resume: finished runs with the same command are kept, the rest run again",
+TEST_CASE("tools: sweep resume: finished runs with the same command are kept, the rest run again",
           "[tools][sweep]") {
   const fs::path dir = scratch("resume");
   const fs::path file = sweep_file(dir, "scenario: a.yaml\nseeds: [0, 1, 2, 3]\n");
@@ -153,7 +154,7 @@ TEST_CASE("sweep resume: finished runs with the same command are kept, the rest 
   CHECK_FALSE(tools::read_exit_code(runs[2].dir).has_value());
 }
 
-TEST_CASE("sweep aggregation: means over seeds per setting, every schema metric a column",
+TEST_CASE("tools: sweep aggregation: means over seeds per setting, every schema metric a column",
           "[tools][sweep]") {
   const fs::path dir = scratch("aggregate");
   const fs::path file =
@@ -209,7 +210,7 @@ TEST_CASE("sweep aggregation: means over seeds per setting, every schema metric 
   CHECK(damaged[0].metrics.empty());
 }
 
-TEST_CASE("sweep plots: series per other axis, the paper's range shaded with its claim",
+TEST_CASE("tools: sweep plots: series per other axis, the paper's range shaded with its claim",
           "[tools][sweep]") {
   const fs::path dir = scratch("plot");
   const fs::path file = sweep_file(dir,
@@ -225,7 +226,7 @@ TEST_CASE("sweep plots: series per other axis, the paper's range shaded with its
   const std::string gp =
       tools::sweep_plot_script(spec, groups, *find_metric("visited_pct"), dir / "v.png");
   CHECK_THAT(gp, Catch::Contains("set object 1 rect from 62, graph 0 to 80"));
-  CHECK_THAT(gp, Catch::Contains("'paper: 100 % rows visited'"));
+  CHECK_THAT(gp, Catch::Contains("'paper: share of rows visited 100 %'"));
   CHECK_THAT(gp, Catch::Contains("title 'mode=a'") && Catch::Contains("title 'mode=b'"));
   CHECK_THAT(gp, Catch::Contains("$S1 << EOD\n60 100\n70 100\nEOD"));
   const std::string info = tools::sweep_info_json(spec);
@@ -234,7 +235,7 @@ TEST_CASE("sweep plots: series per other axis, the paper's range shaded with its
                        Catch::Contains("\"paper_range_low\": 62"));
 }
 
-TEST_CASE("the shipped sweep files load, and each claim lies on its own sweep's axis",
+TEST_CASE("tools: the shipped sweep files load, and each claim lies on its own sweep's axis",
           "[tools][sweep]") {
   int files = 0;
   for (const auto& entry :

@@ -12,7 +12,7 @@
 using namespace cropnav;
 namespace fs = std::filesystem;
 
-TEST_CASE("flat JSON objects are read; nesting and junk are refused", "[tools][json]") {
+TEST_CASE("tools: flat JSON objects are read; nesting and junk are refused", "[tools][json]") {
   std::map<std::string, std::string> values;
   std::string error;
   REQUIRE(tools::parse_flat_json(
@@ -33,7 +33,7 @@ TEST_CASE("flat JSON objects are read; nesting and junk are refused", "[tools][j
   CHECK_THAT(error, Catch::Contains("/no/such/metrics.json"));
 }
 
-TEST_CASE("json_quote escapes what JSON needs and the flat reader gets the text back",
+TEST_CASE("tools: json_quote escapes what JSON needs and the flat reader gets the text back",
           "[tools][json]") {
   const std::string nasty = "a \"quoted\" back\\slash\nnew line\ttab\r\x01 end";
   const std::string quoted = json_quote(nasty);
@@ -45,7 +45,8 @@ TEST_CASE("json_quote escapes what JSON needs and the flat reader gets the text 
   CHECK(json_quote("grün") == "\"grün\"");  // UTF-8 passes through
 }
 
-TEST_CASE("numbers: ten significant digits, JSON null for non-finite values", "[tools][json]") {
+TEST_CASE("tools: numbers: ten significant digits, JSON null for non-finite values",
+          "[tools][json]") {
   CHECK(format_number(0.1) == "0.1");
   CHECK(format_number(62.5) == "62.5");
   CHECK(format_number(0.2 + 0.05 * 3) == "0.35");  // grid values without binary noise
@@ -57,8 +58,9 @@ TEST_CASE("numbers: ten significant digits, JSON null for non-finite values", "[
   CHECK(json_number(-INFINITY) == "null");
 }
 
-TEST_CASE("CSV fields round-trip through the reader, commas, quotes and line breaks included",
-          "[tools][csv]") {
+TEST_CASE(
+    "tools: CSV fields round-trip through the reader, commas, quotes and line breaks included",
+    "[tools][csv]") {
   const std::vector<std::string> fields = {"plain", "a,b", "say \"hi\"", "two\nlines", ""};
   std::string line;
   for (size_t i = 0; i < fields.size(); ++i) {
@@ -73,11 +75,11 @@ TEST_CASE("CSV fields round-trip through the reader, commas, quotes and line bre
   CHECK(tools::parse_csv("").empty());
 }
 
-TEST_CASE("html_escape leaves no markup", "[tools]") {
+TEST_CASE("tools: html_escape leaves no markup", "[tools]") {
   CHECK(html_escape("<a href=\"x\">R&D</a>") == "&lt;a href=&quot;x&quot;&gt;R&amp;D&lt;/a&gt;");
 }
 
-TEST_CASE("write_text_file writes exactly the text or says which file failed", "[tools]") {
+TEST_CASE("tools: write_text_file writes exactly the text or says which file failed", "[tools]") {
   const fs::path dir = fs::path(CROPNAV_BINARY_DIR) / "tests" / "tools-files";
   fs::remove_all(dir);
   fs::create_directories(dir);
