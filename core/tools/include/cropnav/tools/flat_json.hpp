@@ -1,5 +1,5 @@
-// Reads the flat JSON objects cropnav writes itself (metrics.json): string, number, bool and
-// null values, no nesting. Enough for sweeps and reports without a JSON dependency.
+// Reads the flat JSON objects cropnav writes itself (metrics.json, sweep.json): string, number,
+// bool and null values, no nesting. Enough for sweeps and reports without a JSON dependency.
 #pragma once
 
 #include <map>
