@@ -6,10 +6,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
-#include <boost/filesystem.hpp>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <set>
 #include <sstream>
 
@@ -18,7 +18,7 @@
 namespace cropnav {
 namespace {
 
-namespace fs = boost::filesystem;
+namespace fs = std::filesystem;
 
 struct Location {
   std::string file;  // or "--set KEY=VALUE"

@@ -3,15 +3,15 @@
 #include <algorithm>
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <boost/dll/shared_library.hpp>
-#include <boost/filesystem.hpp>
 #include <cstdlib>
+#include <filesystem>
 #include <set>
 #include <sstream>
 
 namespace cropnav {
 namespace {
 
-namespace fs = boost::filesystem;
+namespace fs = std::filesystem;
 namespace dll = boost::dll;
 
 using InfoFn = const PluginInfo*();
@@ -109,8 +109,9 @@ std::vector<std::string> PluginHost::default_search_dirs() {
       if (!dir.empty()) dirs.push_back(dir);
     }
   }
+  // Boost.DLL speaks boost::filesystem; its path is converted at the call.
   boost::system::error_code error;
-  const fs::path exe = dll::program_location(error);
+  const fs::path exe = dll::program_location(error).string();
   if (!error) {
     const fs::path build_tree = exe.parent_path().parent_path() / "lib" / "cropnav";
     dirs.push_back(build_tree.lexically_normal().string());
@@ -128,7 +129,7 @@ std::vector<PluginListing> PluginHost::discover() const {
   std::vector<PluginListing> found;
   std::set<std::string> seen_files;
   for (const auto& dir : search_dirs_) {
-    boost::system::error_code error;
+    std::error_code error;
     if (!fs::is_directory(dir, error)) continue;
     std::vector<fs::path> files;
     for (fs::directory_iterator it(dir, error), end; !error && it != end; it.increment(error)) {
@@ -163,7 +164,7 @@ std::string PluginHost::find_library(PluginKind kind, const std::string& name,
   const std::string file = std::string("libcropnav_") + to_string(kind) + "_" + name + ".so";
   for (const auto& dir : search_dirs_) {
     const fs::path candidate = fs::path(dir) / file;
-    boost::system::error_code error;
+    std::error_code error;
     if (fs::exists(candidate, error)) return candidate.string();
   }
   // Say which plugins of this kind do exist, so a typo is easy to fix.

@@ -25,27 +25,7 @@ const char* to_string(NavState state) {
 }
 
 NavigationConfig NavigationConfig::from_params(const ParamSet& params) {
-  NavigationConfig c;
-  c.row_spacing_m = params.get_double("row_spacing_m");
-  c.estimate_row_spacing = params.get_string("row_spacing") == "estimate";
-  c.forward_speed_mps = params.get_double("forward_speed_mps");
-  c.window_width_m = params.get_double("window_width_m");
-  c.empty_frames_to_switch = static_cast<int>(params.get_int("empty_frames_to_switch"));
-  c.frames_to_enter = static_cast<int>(params.get_int("frames_to_enter"));
-  c.enter_max_distance_m = params.get_double("enter_max_distance_m");
-  c.next_row_side = params.get_string("next_row_side") == "left" ? 1.0 : -1.0;
-  c.min_crops_for_fit = static_cast<int>(params.get_int("min_crops_for_fit"));
-  c.fit_inlier_m = params.get_double("fit_inlier_m");
-  const std::string& exit = params.get_string("exit_steering");
-  c.exit_steering = exit == "servo"      ? NavigationConfig::ExitSteering::kServo
-                    : exit == "straight" ? NavigationConfig::ExitSteering::kStraight
-                                         : NavigationConfig::ExitSteering::kHeading;
-  c.steer_blind_to_window = params.get_string("blind_steering") == "window";
-  c.max_curvature_per_m = params.get_double("max_curvature_per_m");
-  if (auto tilt_deg = params.get_optional_double("camera_tilt_deg"))
-    c.tilt_rad = *tilt_deg * M_PI / 180.0;
-  c.height_m = params.get_optional_double("camera_height_m");
-  return c;
+  return config_from<NavigationConfig>(params);
 }
 
 RowFeature row_feature_from_line(double a_px, double b, const CameraIntrinsics& K) {

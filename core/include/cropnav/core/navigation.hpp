@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/params.hpp"
 #include "cropnav/core/types.hpp"
 
@@ -32,33 +33,76 @@ enum class NavState : int { kEnterRow = 0, kFollowRow = 1, kExitRow = 2, kDone =
 /// "enter_row", "follow_row", "exit_row", "done".
 const char* to_string(NavState state);
 
+/// The `navigation` section: each member's parameter is declared once, in visit() (see
+/// param_binding.hpp); the defaults are the member initialisers.
 struct NavigationConfig {
-  double row_spacing_m = 0.5;         // δ the scheme assumes
-  bool estimate_row_spacing = false;  // correct δ from the neighbouring rows seen
-  double forward_speed_mps = 0.5;     // |v*|
-  double window_width_m = 0.25;       // ground width of the sliding window
-  int empty_frames_to_switch = 5;     // hysteresis before exit/enter decisions
-  int frames_to_enter = 3;            // frames with crops in the shifted window to start a row
-  double enter_max_distance_m = 3.0;  // blind travel after a shift before giving up (done)
-  double next_row_side = 1.0;         // +1: next row on the robot's left (+y_R); -1: right
-  int min_crops_for_fit = 2;          // fewer crops in the window: no feature this frame
-  double fit_inlier_m = 0.05;         // robust fit inlier band, metres on the ground
   // exit_row steering. The camera then looks away from the direction of travel, where servoing
   // the row point is unstable (the robot swerves off, seen in the simulator); `heading` only
   // keeps the robot parallel to the row the window sees, which is stable either way.
-  enum class ExitSteering { kHeading, kServo, kStraight } exit_steering = ExitSteering::kHeading;
-  double heading_gain_per_s = 1.0;  // ω = gain · (row direction in R) for `heading`
+  enum class ExitSteering { kHeading, kServo, kStraight };
+
+  double row_spacing_m = 0.5;
+  bool estimate_row_spacing = false;
+  double forward_speed_mps = 0.5;
+  double window_width_m = 0.25;
+  int empty_frames_to_switch = 5;
+  int frames_to_enter = 3;
+  double enter_max_distance_m = 3.0;
+  double next_row_side = 1.0;  // +1: next row on the robot's left (+y_R); -1: right
+  int min_crops_for_fit = 2;
+  double fit_inlier_m = 0.05;
+  ExitSteering exit_steering = ExitSteering::kHeading;
+  double heading_gain_per_s = 1.0;  // ω = gain · (row direction in R) for `heading`; fixed
   // enter_row before the shifted window sees crops: servo on the window line itself (moved by
   // dead reckoning of the commanded motion, see on_command), so the sideways move onto the next
-  // row starts in the headland instead of when its first crops come into view; or drive
-  // straight.
+  // row starts in the headland instead of when its first crops come into view.
   bool steer_blind_to_window = true;
-  // |ω| <= this · |v| (applied by the caller, see `cropnav run`): no spinning on the spot while
-  // the robot brakes and reverses after a shift, which swung it off the next row. 0: off.
+  // Applied by the caller (see `cropnav run`): no spinning on the spot while the robot brakes
+  // and reverses after a shift, which swung it off the next row.
   double max_curvature_per_m = 1.5;
   // The camera pose the scheme assumes (default: the robot's mount).
   std::optional<double> tilt_rad;
   std::optional<double> height_m;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("row_spacing_m", row_spacing_m, Unit{"m"}, Range{0.1, 3.0},
+            "row distance δ the navigation assumes (window shift at a row end)");
+    v.choice("row_spacing", estimate_row_spacing, {{"assumed", false}, {"estimate", true}},
+             "assumed: shift by row_spacing_m; estimate: correct it from the rows seen");
+    v.field("forward_speed_mps", forward_speed_mps, Unit{"m/s"}, Range{0.05, 2.0},
+            "constant speed |v*| while following, exiting and entering rows");
+    v.field("window_width_m", window_width_m, Unit{"m"}, Range{0.02, 2.0},
+            "ground width of the sliding window around the tracked row");
+    v.field("empty_frames_to_switch", empty_frames_to_switch, Unit{}, Range{1, 1000},
+            "consecutive frames with no crops in the window before a camera switch");
+    v.field("frames_to_enter", frames_to_enter, Unit{}, Range{1, 1000},
+            "consecutive frames with crops in the shifted window to start a row");
+    v.field("enter_max_distance_m", enter_max_distance_m, Unit{"m"}, Range{0.1, 100.0},
+            "blind travel after a window shift before the field counts as done");
+    v.choice("next_row_side", next_row_side, {{"left", 1.0}, {"right", -1.0}},
+             "side of the next row, in the robot frame at the start");
+    v.field("min_crops_for_fit", min_crops_for_fit, Unit{}, Range{2, 1000},
+            "crops in the window needed for a line fit (fewer: drive straight)");
+    v.field("fit_inlier_m", fit_inlier_m, Unit{"m"}, Range{0.005, 1.0},
+            "robust line fit inlier band, ground metres at the crops' depth");
+    v.choice("exit_steering", exit_steering,
+             {{"heading", ExitSteering::kHeading},
+              {"servo", ExitSteering::kServo},
+              {"straight", ExitSteering::kStraight}},
+             "exit_row: hold the heading along the row behind, servo on it with the controller, "
+             "or drive straight");
+    v.choice("blind_steering", steer_blind_to_window, {{"window", true}, {"straight", false}},
+             "enter_row before crops are seen: steer onto the shifted window (dead reckoning) or "
+             "drive straight");
+    v.field("max_curvature_per_m", max_curvature_per_m, Unit{"1/m"}, Range{0.0, 100.0},
+            "yaw rate limit |ω| <= this·|v| (no spinning on the spot); 0: off");
+    v.field("camera_tilt_deg", tilt_rad, Unit{"deg"}, Range{1.0, 90.0},
+            "camera tilt the navigation (and controller) assume; default: the robot's mount",
+            kDegreesAsRadians);
+    v.field("camera_height_m", height_m, Unit{"m"}, Range{0.05, 5.0},
+            "camera height the navigation (and controller) assume; default: the robot's mount");
+  }
 
   /// From the validated `navigation` section (see navigation_parameters()).
   static NavigationConfig from_params(const ParamSet& params);
