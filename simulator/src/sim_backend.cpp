@@ -28,15 +28,16 @@ class SimBackend final : public Backend {
   ParamSpecs world_parameters() const override { return world_parameter_specs(); }
 
   void configure(const ParamSet& p) override {
-    physics_options_.rate_hz = p.get_double("physics_rate_hz");
-    physics_options_.solver_iterations = static_cast<int>(p.get_int("solver_iterations"));
-    settle_time_s_ = p.get_double("settle_time_s");
-    velocity_feedback_ = p.get_bool("velocity_feedback");
-    egl_platform_ = p.get_string("egl_platform");
-    exposure_std_ = p.get_double("exposure_std");
-    image_noise_std_ = p.get_double("image_noise_std");
-    render_options_.near_clip_m = p.get_double("near_clip_m");
-    render_options_.far_clip_m = p.get_double("far_clip_m");
+    const SimBackendConfig c = sim_backend_config_from(p);
+    physics_options_.rate_hz = c.physics_rate_hz;
+    physics_options_.solver_iterations = c.solver_iterations;
+    settle_time_s_ = c.settle_time_s;
+    velocity_feedback_ = c.velocity_feedback;
+    egl_platform_ = c.egl_platform;
+    exposure_std_ = c.exposure_std;
+    image_noise_std_ = c.image_noise_std;
+    render_options_.near_clip_m = c.near_clip_m;
+    render_options_.far_clip_m = c.far_clip_m;
     if (render_options_.near_clip_m >= render_options_.far_clip_m) {
       throw std::invalid_argument("sim backend: near_clip_m must be below far_clip_m");
     }
@@ -50,13 +51,13 @@ class SimBackend final : public Backend {
     stopped_ = false;
     robot_ = &robot;
     description_ = robot.describe();
-    field_ = std::make_unique<Field>(generate_field(field_config_from(world), seed));
+    const WorldConfig config = world_config_from(world);
+    field_ = std::make_unique<Field>(generate_field(config.field, seed));
     ground_truth_ = field_->ground_truth();
-    terrain_ =
-        std::make_unique<Terrain>(generate_terrain(terrain_config_from(world), *field_, seed));
-    physics_options_.plants_collide = world.get_bool("plants.collide");
+    terrain_ = std::make_unique<Terrain>(generate_terrain(config.terrain, *field_, seed));
+    physics_options_.plants_collide = config.plants_collide;
 
-    const StartConfig s = start_config_from(world);
+    const StartConfig& s = config.start;
     if (s.row >= static_cast<int>(field_->rows.size())) {
       throw std::invalid_argument("world: start.row " + std::to_string(s.row) +
                                   " is not a row of a field with " +
@@ -88,7 +89,7 @@ class SimBackend final : public Backend {
     frame_step_[0] = frame_step_[1] = -1;
     image_rng_ = std::make_unique<Rng>(stream_seed(seed, "image"));
 
-    render_options_.light = light_config_from(world);
+    render_options_.light = config.light;
     if (!egl_) egl_ = std::make_unique<EglContext>(egl_platform_);
     renderer_ = std::make_unique<Renderer>(*egl_, *field_, *terrain_, render_options_);
     why_.clear();

@@ -19,6 +19,7 @@
 //                                                      std::optional one is optional (no default
 //                                                      when it is nullopt)
 //   field(name, bool_or_string, doc)
+//   field(name, string, {"a", "b"}, doc)            a string restricted to the listed texts
 //   choice(name, member, Choices<T>, doc)             a string parameter whose choices map to
 //                                                      values of T (an enum, bool, double ...)
 //   group(prefix, nested)                             a nested struct's fields as "prefix.name"
@@ -130,6 +131,12 @@ void visit_config(Config& config, Visitor& visitor) {
   }
 }
 
+inline Choices<std::string> identity_table(const std::vector<std::string>& names) {
+  Choices<std::string> table;
+  for (const auto& name : names) table.push_back({name, name});
+  return table;
+}
+
 // Keeps the dotted prefix of nested groups; Derived is the concrete visitor.
 template <class Derived>
 class VisitorBase {
@@ -171,6 +178,10 @@ class SpecCollector : public VisitorBase<SpecCollector> {
   }
   void field(std::string_view name, std::string& value, std::string_view doc) {
     add(ParamSpec::String(key(name), value, std::string(doc)));
+  }
+  void field(std::string_view name, std::string& value, const std::vector<std::string>& allowed,
+             std::string_view doc) {
+    choice(name, value, identity_table(allowed), doc);
   }
   template <class T>
   void choice(std::string_view name, T& value, const Choices<std::type_identity_t<T>>& table,
@@ -264,6 +275,10 @@ class ParamReader : public VisitorBase<ParamReader> {
   void field(std::string_view name, std::string& value, std::string_view) {
     value = params_.get_string(key(name));
   }
+  void field(std::string_view name, std::string& value, const std::vector<std::string>& allowed,
+             std::string_view doc) {
+    choice(name, value, identity_table(allowed), doc);
+  }
   template <class T>
   void choice(std::string_view name, T& value, const Choices<std::type_identity_t<T>>& table,
               std::string_view) {
@@ -303,6 +318,10 @@ class ParamWriter : public VisitorBase<ParamWriter> {
   }
   void field(std::string_view name, std::string& value, std::string_view) {
     params_.set(key(name), value);
+  }
+  void field(std::string_view name, std::string& value, const std::vector<std::string>& allowed,
+             std::string_view doc) {
+    choice(name, value, identity_table(allowed), doc);
   }
   template <class T>
   void choice(std::string_view name, T& value, const Choices<std::type_identity_t<T>>& table,
