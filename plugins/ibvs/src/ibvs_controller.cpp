@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 
+#include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/ibvs/servo_law.hpp"
 
@@ -12,39 +13,51 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
+struct IbvsConfig {
+  double gain = 3.0;
+  std::optional<double> angle_gain;
+  double angle_weight = 0.2;
+  double column_angle_weight = 0.0;
+  std::optional<double> tilt_deg;
+  std::optional<double> height_m;
+  std::optional<double> offset_m;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("gain", gain, Unit{"1/s"}, Range{0.0, 50.0},
+            "λ: convergence rate of the controlled feature pair (X or Y, Θ)");
+    v.field("angle_gain", angle_gain, Unit{"1/s"}, Range{0.0, 50.0},
+            "λ for the Θ component alone (default: gain)");
+    v.field("angle_weight", angle_weight, Unit{}, Range{0.0, 1.0},
+            "weight of Θ against X in the row controller's least squares (1: the design's law; "
+            "lower favours the lateral error)");
+    v.field("column_angle_weight", column_angle_weight, Unit{}, Range{0.0, 1.0},
+            "weight of Θ in the column controller (P on a side border); 1 is the (Y, Θ) pair, 0 "
+            "servos Y alone (see servo_law.hpp)");
+    v.field("tilt_deg", tilt_deg, Unit{"deg"}, Range{1.0, 90.0},
+            "camera tilt the law assumes (default: the robot's mount)");
+    v.field("height_m", height_m, Unit{"m"}, Range{0.05, 5.0},
+            "camera height t_z the law assumes (default: the mount)");
+    v.field("offset_m", offset_m, Unit{"m"}, Range{0.0, 5.0},
+            "|t_x|, camera distance ahead of/behind the centre of rotation the law assumes "
+            "(default: the mount)");
+  }
+};
+
 class IbvsController final : public Controller {
  public:
-  ParamSpecs parameters() const override {
-    return {
-        ParamSpec::Double("gain", 3.0, "1/s", 0.0, 50.0,
-                          "λ: convergence rate of the controlled feature pair (X or Y, Θ)"),
-        ParamSpec::OptionalDouble("angle_gain", "1/s", 0.0, 50.0,
-                                  "λ for the Θ component alone (default: gain)"),
-        ParamSpec::Double("angle_weight", 0.2, "", 0.0, 1.0,
-                          "weight of Θ against X in the row controller's least squares (1: "
-                          "the design's law; lower favours the lateral error)"),
-        ParamSpec::Double("column_angle_weight", 0.0, "", 0.0, 1.0,
-                          "weight of Θ in the column controller (P on a side border); 1 is "
-                          "the (Y, Θ) pair, 0 servos Y alone (see servo_law.hpp)"),
-        ParamSpec::OptionalDouble("tilt_deg", "deg", 1.0, 90.0,
-                                  "camera tilt the law assumes (default: the robot's mount)"),
-        ParamSpec::OptionalDouble("height_m", "m", 0.05, 5.0,
-                                  "camera height t_z the law assumes (default: the mount)"),
-        ParamSpec::OptionalDouble("offset_m", "m", 0.0, 5.0,
-                                  "|t_x|, camera distance ahead of/behind the centre of "
-                                  "rotation the law assumes (default: the mount)"),
-    };
-  }
+  ParamSpecs parameters() const override { return specs_of(IbvsConfig{}); }
 
   void configure(const ParamSet& params) override {
-    gain_x_ = params.get_double("gain");
-    gain_theta_ = params.get_optional_double("angle_gain").value_or(gain_x_);
-    angle_weight_ = params.get_double("angle_weight");
-    column_angle_weight_ = params.get_double("column_angle_weight");
-    tilt_rad_ = params.get_optional_double("tilt_deg");
+    const IbvsConfig c = config_from<IbvsConfig>(params);
+    gain_x_ = c.gain;
+    gain_theta_ = c.angle_gain.value_or(gain_x_);
+    angle_weight_ = c.angle_weight;
+    column_angle_weight_ = c.column_angle_weight;
+    tilt_rad_ = c.tilt_deg;
     if (tilt_rad_) *tilt_rad_ *= kDegToRad;
-    height_m_ = params.get_optional_double("height_m");
-    offset_m_ = params.get_optional_double("offset_m");
+    height_m_ = c.height_m;
+    offset_m_ = c.offset_m;
   }
 
   void reset() override {}  // the law is memoryless

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/plugin.hpp"
 
 namespace cropnav::pd {
@@ -17,25 +18,34 @@ double wrap_line_angle(double theta_rad) {
   return a - M_PI / 2.0;
 }
 
+struct PdConfig {
+  double kp_x = 1.5;
+  double kd_x = 0.1;
+  double kp_theta = 1.0;
+  double derivative_filter_s = 0.1;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("kp_x", kp_x, Unit{"rad/s"}, Range{0.0, 100.0},
+            "ω per unit of normalised lateral image offset X");
+    v.field("kd_x", kd_x, Unit{"rad"}, Range{0.0, 100.0},
+            "ω per unit/s of the rate of change of X");
+    v.field("kp_theta", kp_theta, Unit{"1/s"}, Range{0.0, 100.0}, "ω per radian of row angle Θ");
+    v.field("derivative_filter_s", derivative_filter_s, Unit{"s"}, Range{0.0, 10.0},
+            "time constant of the low-pass on dX/dt (0: raw difference)");
+  }
+};
+
 class PdController final : public Controller {
  public:
-  ParamSpecs parameters() const override {
-    return {
-        ParamSpec::Double("kp_x", 1.5, "rad/s", 0.0, 100.0,
-                          "ω per unit of normalised lateral image offset X"),
-        ParamSpec::Double("kd_x", 0.1, "rad", 0.0, 100.0,
-                          "ω per unit/s of the rate of change of X"),
-        ParamSpec::Double("kp_theta", 1.0, "1/s", 0.0, 100.0, "ω per radian of row angle Θ"),
-        ParamSpec::Double("derivative_filter_s", 0.1, "s", 0.0, 10.0,
-                          "time constant of the low-pass on dX/dt (0: raw difference)"),
-    };
-  }
+  ParamSpecs parameters() const override { return specs_of(PdConfig{}); }
 
   void configure(const ParamSet& params) override {
-    kp_x_ = params.get_double("kp_x");
-    kd_x_ = params.get_double("kd_x");
-    kp_theta_ = params.get_double("kp_theta");
-    filter_s_ = params.get_double("derivative_filter_s");
+    const PdConfig c = config_from<PdConfig>(params);
+    kp_x_ = c.kp_x;
+    kd_x_ = c.kd_x;
+    kp_theta_ = c.kp_theta;
+    filter_s_ = c.derivative_filter_s;
   }
 
   void reset() override { has_previous_ = false; }

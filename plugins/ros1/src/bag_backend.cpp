@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/ros1/image_conversion.hpp"
 
@@ -25,30 +26,41 @@ namespace {
 constexpr double kBagEpochS = 1.0e9;
 constexpr const char* kScenarioTopic = "/cropnav/scenario";
 
+struct BagConfig {
+  std::string file;
+  std::string front_topic = "/front/image_raw";
+  std::string back_topic = "/back/image_raw";
+  std::string front_camera_info_topic = "/front/camera_info";
+  std::string back_camera_info_topic = "/back/camera_info";
+  double image_timeout_s = 0.25;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("file", file, "bag file to play (required)");
+    v.field("front_topic", front_topic, "front camera sensor_msgs/Image");
+    v.field("back_topic", back_topic, "back camera sensor_msgs/Image");
+    v.field("front_camera_info_topic", front_camera_info_topic,
+            "front sensor_msgs/CameraInfo, used when recorded; empty: ignore");
+    v.field("back_camera_info_topic", back_camera_info_topic,
+            "back sensor_msgs/CameraInfo, used when recorded; empty: ignore");
+    v.field("image_timeout_s", image_timeout_s, Unit{"s"}, Range{0.001, 10.0},
+            "oldest image grab() still returns, as the ros1 backend's watchdog");
+  }
+};
+
 class BagBackend final : public Backend {
  public:
-  ParamSpecs parameters() const override {
-    return {
-        ParamSpec::String("file", "", "bag file to play (required)"),
-        ParamSpec::String("front_topic", "/front/image_raw", "front camera sensor_msgs/Image"),
-        ParamSpec::String("back_topic", "/back/image_raw", "back camera sensor_msgs/Image"),
-        ParamSpec::String("front_camera_info_topic", "/front/camera_info",
-                          "front sensor_msgs/CameraInfo, used when recorded; empty: ignore"),
-        ParamSpec::String("back_camera_info_topic", "/back/camera_info",
-                          "back sensor_msgs/CameraInfo, used when recorded; empty: ignore"),
-        ParamSpec::Double("image_timeout_s", 0.25, "s", 0.001, 10.0,
-                          "oldest image grab() still returns, as the ros1 backend's watchdog"),
-    };
-  }
+  ParamSpecs parameters() const override { return specs_of(BagConfig{}); }
 
   void configure(const ParamSet& p) override {
-    path_ = p.get_string("file");
+    const BagConfig c = config_from<BagConfig>(p);
+    path_ = c.file;
     if (path_.empty()) throw std::invalid_argument("file: the bag to play is required");
-    topics_[0] = p.get_string("front_topic");
-    topics_[1] = p.get_string("back_topic");
-    info_topics_[0] = p.get_string("front_camera_info_topic");
-    info_topics_[1] = p.get_string("back_camera_info_topic");
-    image_timeout_s_ = p.get_double("image_timeout_s");
+    topics_[0] = c.front_topic;
+    topics_[1] = c.back_topic;
+    info_topics_[0] = c.front_camera_info_topic;
+    info_topics_[1] = c.back_camera_info_topic;
+    image_timeout_s_ = c.image_timeout_s;
   }
 
   void start(const Robot& robot, const ParamSet& /*world*/, std::uint64_t /*seed*/) override {

@@ -24,6 +24,7 @@
 #include <string>
 #include <thread>
 
+#include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/ros1/image_conversion.hpp"
 
@@ -51,63 +52,78 @@ struct Camera {
   Image frame;
 };
 
+struct Ros1Config {
+  std::string front_topic = "/front/image_raw";
+  std::string back_topic = "/back/image_raw";
+  std::string front_camera_info_topic = "/front/camera_info";
+  std::string back_camera_info_topic = "/back/camera_info";
+  std::string cmd_vel_topic = "/cmd_vel";
+  std::string estop_topic = "/estop";
+  double image_timeout_s = 0.25;
+  double image_lost_timeout_s = 30.0;
+  double command_timeout_s = 0.5;
+  double startup_timeout_s = 10.0;
+  double master_timeout_s = 5.0;
+  double master_lost_timeout_s = 1.0;
+  std::string node_name = "cropnav";
+  std::string master_uri;
+  bool require_back_camera = false;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("front_topic", front_topic, "sensor_msgs/Image topic of the front camera");
+    v.field("back_topic", back_topic, "sensor_msgs/Image topic of the back camera");
+    v.field("front_camera_info_topic", front_camera_info_topic,
+            "sensor_msgs/CameraInfo of the front camera, used when published; empty: ignore");
+    v.field("back_camera_info_topic", back_camera_info_topic,
+            "sensor_msgs/CameraInfo of the back camera; empty: ignore");
+    v.field("cmd_vel_topic", cmd_vel_topic, "geometry_msgs/Twist output topic");
+    v.field("estop_topic", estop_topic,
+            "std_msgs/Bool e-stop: true forces zero velocity until false; empty: none");
+    v.field("image_timeout_s", image_timeout_s, Unit{"s"}, Range{0.01, 10.0},
+            "watchdog: zero velocity when the primary camera's newest image is older than this");
+    v.field("image_lost_timeout_s", image_lost_timeout_s, Unit{"s"}, Range{0.1, 3600.0},
+            "end the run when the primary camera sent nothing for this long");
+    v.field("command_timeout_s", command_timeout_s, Unit{"s"}, Range{0.05, 10.0},
+            "watchdog: zero velocity when the control loop sent no command for this long (a "
+            "plugin stuck)");
+    v.field("startup_timeout_s", startup_timeout_s, Unit{"s"}, Range{0.1, 600.0},
+            "wait this long for the first front image, then fail naming the topic");
+    v.field("master_timeout_s", master_timeout_s, Unit{"s"}, Range{0.1, 600.0},
+            "wait this long for the ROS master at start, then fail");
+    v.field("master_lost_timeout_s", master_lost_timeout_s, Unit{"s"}, Range{0.1, 60.0},
+            "stop the run when the ROS master has been unreachable this long");
+    v.field("node_name", node_name, "ROS node name");
+    v.field("master_uri", master_uri,
+            "ROS master URI; empty: the ROS_MASTER_URI environment variable");
+    v.field("require_back_camera", require_back_camera,
+            "fail at start when the back camera topic has no publisher");
+  }
+};
+
 class Ros1Backend final : public Backend {
  public:
   ~Ros1Backend() override { stop(); }
 
-  ParamSpecs parameters() const override {
-    return {
-        ParamSpec::String("front_topic", "/front/image_raw",
-                          "sensor_msgs/Image topic of the front camera"),
-        ParamSpec::String("back_topic", "/back/image_raw",
-                          "sensor_msgs/Image topic of the back camera"),
-        ParamSpec::String("front_camera_info_topic", "/front/camera_info",
-                          "sensor_msgs/CameraInfo of the front camera, used when published; "
-                          "empty: ignore"),
-        ParamSpec::String("back_camera_info_topic", "/back/camera_info",
-                          "sensor_msgs/CameraInfo of the back camera; empty: ignore"),
-        ParamSpec::String("cmd_vel_topic", "/cmd_vel", "geometry_msgs/Twist output topic"),
-        ParamSpec::String("estop_topic", "/estop",
-                          "std_msgs/Bool e-stop: true forces zero velocity until false; "
-                          "empty: none"),
-        ParamSpec::Double("image_timeout_s", 0.25, "s", 0.01, 10.0,
-                          "watchdog: zero velocity when the primary camera's newest image is "
-                          "older than this"),
-        ParamSpec::Double("image_lost_timeout_s", 30.0, "s", 0.1, 3600.0,
-                          "end the run when the primary camera sent nothing for this long"),
-        ParamSpec::Double("command_timeout_s", 0.5, "s", 0.05, 10.0,
-                          "watchdog: zero velocity when the control loop sent no command for "
-                          "this long (a plugin stuck)"),
-        ParamSpec::Double("startup_timeout_s", 10.0, "s", 0.1, 600.0,
-                          "wait this long for the first front image, then fail naming the topic"),
-        ParamSpec::Double("master_timeout_s", 5.0, "s", 0.1, 600.0,
-                          "wait this long for the ROS master at start, then fail"),
-        ParamSpec::Double("master_lost_timeout_s", 1.0, "s", 0.1, 60.0,
-                          "stop the run when the ROS master has been unreachable this long"),
-        ParamSpec::String("node_name", "cropnav", "ROS node name"),
-        ParamSpec::String("master_uri", "",
-                          "ROS master URI; empty: the ROS_MASTER_URI environment variable"),
-        ParamSpec::Bool("require_back_camera", false,
-                        "fail at start when the back camera topic has no publisher"),
-    };
-  }
+  ParamSpecs parameters() const override { return specs_of(Ros1Config{}); }
 
   void configure(const ParamSet& p) override {
-    cameras_[0].topic = p.get_string("front_topic");
-    cameras_[1].topic = p.get_string("back_topic");
-    cameras_[0].info_topic = p.get_string("front_camera_info_topic");
-    cameras_[1].info_topic = p.get_string("back_camera_info_topic");
-    cmd_vel_topic_ = p.get_string("cmd_vel_topic");
-    estop_topic_ = p.get_string("estop_topic");
-    image_timeout_s_ = p.get_double("image_timeout_s");
-    command_timeout_s_ = p.get_double("command_timeout_s");
-    image_lost_timeout_s_ = p.get_double("image_lost_timeout_s");
-    startup_timeout_s_ = p.get_double("startup_timeout_s");
-    master_timeout_s_ = p.get_double("master_timeout_s");
-    master_lost_timeout_s_ = p.get_double("master_lost_timeout_s");
-    node_name_ = p.get_string("node_name");
-    master_uri_ = p.get_string("master_uri");
-    require_back_camera_ = p.get_bool("require_back_camera");
+    const Ros1Config c = config_from<Ros1Config>(p);
+    cameras_[0].topic = c.front_topic;
+    cameras_[1].topic = c.back_topic;
+    cameras_[0].info_topic = c.front_camera_info_topic;
+    cameras_[1].info_topic = c.back_camera_info_topic;
+    cmd_vel_topic_ = c.cmd_vel_topic;
+    estop_topic_ = c.estop_topic;
+    image_timeout_s_ = c.image_timeout_s;
+    command_timeout_s_ = c.command_timeout_s;
+    image_lost_timeout_s_ = c.image_lost_timeout_s;
+    startup_timeout_s_ = c.startup_timeout_s;
+    master_timeout_s_ = c.master_timeout_s;
+    master_lost_timeout_s_ = c.master_lost_timeout_s;
+    node_name_ = c.node_name;
+    master_uri_ = c.master_uri;
+    require_back_camera_ = c.require_back_camera;
     for (const Camera& c : cameras_) {
       if (c.topic.empty()) throw std::invalid_argument("camera topics must not be empty");
     }

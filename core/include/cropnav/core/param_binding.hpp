@@ -119,12 +119,29 @@ T parse_choice(const Choices<T>& table, const std::string& text, std::string_vie
 
 namespace param_binding_detail {
 
+// C++17 on purpose: plugins built against ROS 1 compile this header as C++17.
 template <class T>
 inline constexpr bool kIsNumber = std::is_arithmetic_v<T> && !std::is_same_v<T, bool>;
+template <class T>
+using EnableIfNumber = std::enable_if_t<kIsNumber<T>, int>;
+// Keeps a choice table's value type from taking part in template argument deduction.
+template <class T>
+struct NonDeduced {
+  using type = T;
+};
+template <class T>
+using TableOf = Choices<typename NonDeduced<T>::type>;
+
+template <class Config, class Visitor, class = void>
+struct HasMemberVisit : std::false_type {};
+template <class Config, class Visitor>
+struct HasMemberVisit<
+    Config, Visitor, std::void_t<decltype(std::declval<Config&>().visit(std::declval<Visitor&>()))>>
+    : std::true_type {};
 
 template <class Config, class Visitor>
 void visit_config(Config& config, Visitor& visitor) {
-  if constexpr (requires { config.visit(visitor); }) {
+  if constexpr (HasMemberVisit<Config, Visitor>::value) {
     config.visit(visitor);
   } else {
     visit_params(config, visitor);
@@ -161,14 +178,12 @@ class VisitorBase {
 // Collects the specs; the defaults are the visited struct's current values.
 class SpecCollector : public VisitorBase<SpecCollector> {
  public:
-  template <class T>
-  requires kIsNumber<T>
+  template <class T, EnableIfNumber<T> = 0>
   void field(std::string_view name, T& value, Unit unit, Range range, std::string_view doc,
              Scale scale = {}) {
     add(number_spec<T>(name, unit, range, doc, scale, value));
   }
-  template <class T>
-  requires kIsNumber<T>
+  template <class T, EnableIfNumber<T> = 0>
   void field(std::string_view name, std::optional<T>& value, Unit unit, Range range,
              std::string_view doc, Scale scale = {}) {
     add(number_spec<T>(name, unit, range, doc, scale, value));
@@ -184,8 +199,7 @@ class SpecCollector : public VisitorBase<SpecCollector> {
     choice(name, value, identity_table(allowed), doc);
   }
   template <class T>
-  void choice(std::string_view name, T& value, const Choices<std::type_identity_t<T>>& table,
-              std::string_view doc) {
+  void choice(std::string_view name, T& value, const TableOf<T>& table, std::string_view doc) {
     const std::string full = key(name);
     check_table(table, full);
     add(ParamSpec::Choice(full, choice_name(table, value, full), choice_names(table),
@@ -257,13 +271,11 @@ class ParamReader : public VisitorBase<ParamReader> {
  public:
   explicit ParamReader(const ParamSet& params) : params_(params) {}
 
-  template <class T>
-  requires kIsNumber<T>
+  template <class T, EnableIfNumber<T> = 0>
   void field(std::string_view name, T& value, Unit, Range, std::string_view, Scale scale = {}) {
     value = read<T>(key(name), scale);
   }
-  template <class T>
-  requires kIsNumber<T>
+  template <class T, EnableIfNumber<T> = 0>
   void field(std::string_view name, std::optional<T>& value, Unit, Range, std::string_view,
              Scale scale = {}) {
     const std::string full = key(name);
@@ -280,8 +292,7 @@ class ParamReader : public VisitorBase<ParamReader> {
     choice(name, value, identity_table(allowed), doc);
   }
   template <class T>
-  void choice(std::string_view name, T& value, const Choices<std::type_identity_t<T>>& table,
-              std::string_view) {
+  void choice(std::string_view name, T& value, const TableOf<T>& table, std::string_view) {
     const std::string full = key(name);
     value = parse_choice(table, params_.get_string(full), full);
   }
@@ -302,13 +313,11 @@ class ParamReader : public VisitorBase<ParamReader> {
 // Writes the visited struct's values into a ParamSet (absent optionals stay absent).
 class ParamWriter : public VisitorBase<ParamWriter> {
  public:
-  template <class T>
-  requires kIsNumber<T>
+  template <class T, EnableIfNumber<T> = 0>
   void field(std::string_view name, T& value, Unit, Range, std::string_view, Scale scale = {}) {
     set_number(key(name), value, scale);
   }
-  template <class T>
-  requires kIsNumber<T>
+  template <class T, EnableIfNumber<T> = 0>
   void field(std::string_view name, std::optional<T>& value, Unit, Range, std::string_view,
              Scale scale = {}) {
     if (value) set_number(key(name), *value, scale);
@@ -324,8 +333,7 @@ class ParamWriter : public VisitorBase<ParamWriter> {
     choice(name, value, identity_table(allowed), doc);
   }
   template <class T>
-  void choice(std::string_view name, T& value, const Choices<std::type_identity_t<T>>& table,
-              std::string_view) {
+  void choice(std::string_view name, T& value, const TableOf<T>& table, std::string_view) {
     const std::string full = key(name);
     params_.set(full, choice_name(table, value, full));
   }
