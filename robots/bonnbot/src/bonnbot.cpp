@@ -1,7 +1,5 @@
 // The paper's self-built field robot: two driven wheels (differential drive) plus two rear
 // casters, cameras front and back at the same height, symmetric about the centre of rotation.
-#include <cmath>
-
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/robots/robot_model.hpp"
 
@@ -9,6 +7,7 @@ namespace {
 
 using namespace cropnav;
 
+// The table: every default of the robot; the parameters are derived from it.
 RobotDescription bonnbot_defaults() {
   RobotDescription d;
   d.name = "bonnbot";
@@ -40,27 +39,9 @@ RobotDescription bonnbot_defaults() {
   return d;
 }
 
-class BonnBot final : public Robot {
+class BonnBot final : public robots::TableRobot {
  public:
-  BonnBot() : description_(bonnbot_defaults()) {}
-  ParamSpecs parameters() const override {
-    ParamSpecs specs = robots::robot_specs(bonnbot_defaults());
-    specs.push_back(ParamSpec::Double("caster_x_m", bonnbot_defaults().caster_x_m, "m", -3.0, -0.05,
-                                      "x of the caster pair in the robot frame"));
-    return specs;
-  }
-  void configure(const ParamSet& params) override {
-    description_ = robots::description_from_params(bonnbot_defaults(), params);
-    description_.caster_x_m = params.get_double("caster_x_m");
-  }
-  RobotDescription describe() const override { return description_; }
-  WheelCommand mix(const VelocityCommand& command) const override {
-    return robots::mix_unicycle(command, description_.effective_track_m,
-                                description_.wheel_radius_m, description_.max_wheel_speed_radps);
-  }
-
- private:
-  RobotDescription description_;
+  BonnBot() : TableRobot(bonnbot_defaults()) {}
 };
 
 }  // namespace

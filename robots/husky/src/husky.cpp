@@ -1,6 +1,4 @@
 // Clearpath Husky A200: skid-steer, four wheels, cameras front and back on a mast.
-#include <cmath>
-
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/robots/robot_model.hpp"
 
@@ -8,6 +6,7 @@ namespace {
 
 using namespace cropnav;
 
+// The table: every default of the robot; the parameters are derived from it.
 RobotDescription husky_defaults() {
   RobotDescription d;
   d.name = "husky";
@@ -35,23 +34,9 @@ RobotDescription husky_defaults() {
   return d;
 }
 
-class Husky final : public Robot {
+class Husky final : public robots::TableRobot {
  public:
-  Husky() : description_(husky_defaults()) {}
-  ParamSpecs parameters() const override { return robots::robot_specs(husky_defaults()); }
-  void configure(const ParamSet& params) override {
-    description_ = robots::description_from_params(husky_defaults(), params);
-  }
-  RobotDescription describe() const override { return description_; }
-  // Skid-steer: both wheels of a side get the same speed; the effective track accounts for
-  // the lateral slip of the wheels while turning.
-  WheelCommand mix(const VelocityCommand& command) const override {
-    return robots::mix_unicycle(command, description_.effective_track_m,
-                                description_.wheel_radius_m, description_.max_wheel_speed_radps);
-  }
-
- private:
-  RobotDescription description_;
+  Husky() : TableRobot(husky_defaults()) {}
 };
 
 }  // namespace

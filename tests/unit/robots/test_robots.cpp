@@ -110,3 +110,27 @@ TEST_CASE("drive mixing: unicycle wheel speeds, scaled together at the speed lim
           Approx((2.0 + 0.5 * d.effective_track_m) / (2.0 - 0.5 * d.effective_track_m)));
   }
 }
+
+TEST_CASE("both robots are tables of one model: same keys, table defaults, casters only on bonnbot",
+          "[robots]") {
+  const auto husky = make_robot("husky");
+  const auto bonnbot = make_robot("bonnbot", {"caster_x_m=-0.4", "mass_kg=40"});
+  std::vector<std::string> husky_keys, bonnbot_keys;
+  for (const auto& spec : husky->parameters()) husky_keys.push_back(spec.name);
+  for (const auto& spec : bonnbot->parameters()) bonnbot_keys.push_back(spec.name);
+  REQUIRE(bonnbot_keys.back() == "caster_x_m");
+  bonnbot_keys.pop_back();
+  CHECK(husky_keys == bonnbot_keys);
+  // Defaults are each robot's own table.
+  const ParamSet husky_defaults = defaults_of(husky->parameters());
+  CHECK(husky_defaults.get_double("mass_kg") == 50.0);
+  CHECK(husky_defaults.get_double("front_camera.z_m") == 0.7);
+  CHECK(defaults_of(bonnbot->parameters()).get_double("front_camera.z_m") == 1.04);
+  CHECK_FALSE(husky_defaults.has("back_camera.z_m"));  // mirrors the front camera
+  // Configured values reach the description; the unconfigurable geometry stays the table's.
+  const RobotDescription d = bonnbot->describe();
+  CHECK(d.caster_x_m == -0.4);
+  CHECK(d.mass_kg == 40.0);
+  CHECK(d.chassis_clearance_m == Approx(0.45));
+  CHECK_THROWS_AS(make_robot("husky", {"caster_x_m=-0.4"}), ConfigError);
+}
