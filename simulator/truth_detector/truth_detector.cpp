@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "cropnav/core/camera_model.hpp"
+#include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/simulator/rng.hpp"
 
@@ -15,29 +16,33 @@ namespace {
 
 using namespace cropnav;
 
+struct TruthConfig {
+  double position_noise_px = 0.0;
+  double dropout_probability = 0.0;
+  double min_area_px = 0.0;
+  bool weeds = true;
+  std::int64_t seed = 0;
+  template <class V>
+  void visit(V& v) {
+    v.field("position_noise_px", position_noise_px, Unit{"px"}, Range{0.0, 100.0},
+            "standard deviation of the Gaussian noise added to each centre (u and v)");
+    v.field("dropout_probability", dropout_probability, Unit{}, Range{0.0, 1.0},
+            "probability that a visible plant is not reported in a frame");
+    v.field("min_area_px", min_area_px, Unit{"px^2"}, Range{0.0, 1e6},
+            "plants whose projected area is smaller are not reported");
+    v.field("weeds", weeds, "report weeds too (a colour detector sees them as vegetation)");
+    v.field("seed", seed, Unit{}, Range{0.0, 4294967295.0}, "seed of the noise and dropout draws");
+  }
+};
+
 class TruthDetector final : public Detector {
  public:
-  ParamSpecs parameters() const override {
-    using P = ParamSpec;
-    return {
-        P::Double("position_noise_px", 0.0, "px", 0.0, 100.0,
-                  "standard deviation of the Gaussian noise added to each centre (u and v)"),
-        P::Double("dropout_probability", 0.0, "", 0.0, 1.0,
-                  "probability that a visible plant is not reported in a frame"),
-        P::Double("min_area_px", 0.0, "px^2", 0.0, 1e6,
-                  "plants whose projected area is smaller are not reported"),
-        P::Bool("weeds", true, "report weeds too (a colour detector sees them as vegetation)"),
-        P::Int("seed", 0, 0, 4294967295.0, "seed of the noise and dropout draws"),
-    };
-  }
+  ParamSpecs parameters() const override { return specs_of(TruthConfig{}); }
 
   void configure(const ParamSet& p) override {
-    noise_px_ = p.get_double("position_noise_px");
-    dropout_ = p.get_double("dropout_probability");
-    min_area_px_ = p.get_double("min_area_px");
-    weeds_ = p.get_bool("weeds");
+    config_ = config_from<TruthConfig>(p);
     rng_ = std::make_unique<sim::Rng>(
-        sim::stream_seed(static_cast<std::uint64_t>(p.get_int("seed")), "truth_detector"));
+        sim::stream_seed(static_cast<std::uint64_t>(config_.seed), "truth_detector"));
   }
 
   bool simulation_only() const override { return true; }
@@ -77,7 +82,7 @@ class TruthDetector final : public Detector {
     const double sx = static_cast<double>(frame.width) / in.width_px;
     const double sy = static_cast<double>(frame.height) / in.height_px;
     for (const TruePlant& p : view_.plants) {
-      if (p.row < 0 && !weeds_) continue;
+      if (p.row < 0 && !config_.weeds) continue;
       double c[3];
       to_camera(p.x_m, p.y_m, p.z_m, c);
       if (c[2] < view_.near_clip_m || c[2] > view_.far_clip_m) continue;
@@ -98,9 +103,10 @@ class TruthDetector final : public Detector {
       const double area_px = M_PI * half_u * half_v * sx * sy;
       // Every visible plant draws the same numbers, so a change of one parameter does not shift
       // the draws of the others.
-      const bool dropped = rng_->uniform() < dropout_;
-      const double du = noise_px_ * rng_->normal(), dv = noise_px_ * rng_->normal();
-      if (dropped || area_px < min_area_px_) continue;
+      const bool dropped = rng_->uniform() < config_.dropout_probability;
+      const double du = config_.position_noise_px * rng_->normal();
+      const double dv = config_.position_noise_px * rng_->normal();
+      if (dropped || area_px < config_.min_area_px) continue;
       PlantDetection d;
       d.u_px = (u + du) * sx;
       d.v_px = (v + dv) * sy;
@@ -128,10 +134,7 @@ class TruthDetector final : public Detector {
     }
   }
 
-  double noise_px_ = 0.0;
-  double dropout_ = 0.0;
-  double min_area_px_ = 0.0;
-  bool weeds_ = true;
+  TruthConfig config_;
   std::unique_ptr<sim::Rng> rng_;
   const Backend* backend_ = nullptr;
   TrueView view_;
