@@ -1,8 +1,9 @@
-# ROS 1 hardware support: the `ros1` backend plugin and the bag reader/writer that `cropnav`
-# links for `run --record` and `replay`. Built on Debian 12's ROS 1 packages (see README.md).
+# ROS 1 hardware support: the `ros1` backend plugin, the `bag` backend plugin and the bag I/O
+# (include/cropnav/ros1/bag_io.hpp) that `cropnav` links for `run --record` and `replay` when
+# the target cropnav_ros1_bag exists. Built on Debian 12's ROS 1 packages (see README.md).
 # Debian's catkin CMake configs need Python modules and fail hard for rosbag, so ROS is found
 # through pkg-config (roscpp) and plain library/header lookups (rosbag_storage, messages).
-# Without ROS nothing here but the image conversion is built and the rest of cropnav still is.
+# Without ROS only the ROS-free libraries below are built and the rest of cropnav still is.
 
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)
 
@@ -13,6 +14,14 @@ target_include_directories(cropnav_ros1_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(cropnav_ros1_image PUBLIC cropnav::core ${OpenCV_LIBS})
 set_target_properties(cropnav_ros1_image PROPERTIES CXX_VISIBILITY_PRESET hidden
                                                     VISIBILITY_INLINES_HIDDEN ON)
+
+# ROS-free bag parts: topic names and epoch (bag_io.hpp), the run clock of bag stamps, the
+# replay comparison and the recorder observer. Unit-tested without ROS.
+add_library(cropnav_ros1_record STATIC src/bag_io.cpp src/bag_recorder.cpp)
+target_include_directories(cropnav_ros1_record PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(cropnav_ros1_record PUBLIC cropnav::core)
+set_target_properties(cropnav_ros1_record PROPERTIES CXX_VISIBILITY_PRESET hidden
+                                                     VISIBILITY_INLINES_HIDDEN ON)
 
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
@@ -66,17 +75,16 @@ target_link_options(cropnav_backend_ros1 PRIVATE -Wl,-z,nodelete)
 
 # Backend 'bag': a bag's images played into the run loop (`cropnav replay`).
 cropnav_add_plugin(cropnav_backend_bag backend bag src/bag_backend.cpp)
-target_link_libraries(cropnav_backend_bag PRIVATE cropnav_ros1_image cropnav_ros1_deps
-                      ${CROPNAV_ROSBAG_STORAGE_LIBRARY} ${CROPNAV_CONSOLE_BRIDGE_LIBRARY})
+target_link_libraries(cropnav_backend_bag PRIVATE cropnav_ros1_image cropnav_ros1_record
+                      cropnav_ros1_deps ${CROPNAV_ROSBAG_STORAGE_LIBRARY}
+                      ${CROPNAV_CONSOLE_BRIDGE_LIBRARY})
 set_target_properties(cropnav_backend_bag PROPERTIES CXX_STANDARD 17)
 target_link_options(cropnav_backend_bag PRIVATE -Wl,-z,nodelete)
 
-# Bag reader/writer behind core/cli/bag_io.hpp, linked into the `cropnav` executable only (the
-# core library stays free of ROS).
-add_library(cropnav_ros1_bag STATIC bag/ros_bag.cpp)
-target_include_directories(cropnav_ros1_bag PRIVATE ${CMAKE_SOURCE_DIR}/core/cli)
-target_link_libraries(cropnav_ros1_bag PUBLIC cropnav_ros1_image cropnav_ros1_deps
-                      ${CROPNAV_ROSBAG_STORAGE_LIBRARY} ${CROPNAV_CONSOLE_BRIDGE_LIBRARY})
+# The bag writer and reader of bag_io.hpp (rosbag_storage). The `cropnav` executable links it
+# when it exists; the core library stays free of ROS.
+add_library(cropnav_ros1_bag STATIC src/bag_file.cpp)
+target_link_libraries(cropnav_ros1_bag PUBLIC cropnav_ros1_record cropnav_ros1_image
+                      PRIVATE cropnav_ros1_deps ${CROPNAV_ROSBAG_STORAGE_LIBRARY}
+                      ${CROPNAV_CONSOLE_BRIDGE_LIBRARY})
 set_target_properties(cropnav_ros1_bag PROPERTIES CXX_STANDARD 17)
-target_link_libraries(cropnav PRIVATE cropnav_ros1_bag)
-target_compile_definitions(cropnav PRIVATE CROPNAV_HAVE_ROSBAG=1)

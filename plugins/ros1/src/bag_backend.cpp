@@ -16,25 +16,22 @@
 #include <string>
 
 #include "cropnav/core/plugin.hpp"
+#include "cropnav/ros1/bag_io.hpp"
 #include "cropnav/ros1/image_conversion.hpp"
 
 namespace cropnav::ros1 {
 namespace {
-
-// Same epoch as core/cli/bag_io.hpp: recorded runs are written at 1e9 s + run time.
-constexpr double kBagEpochS = 1.0e9;
-constexpr const char* kScenarioTopic = "/cropnav/scenario";
 
 class BagBackend final : public Backend {
  public:
   ParamSpecs parameters() const override {
     return {
         ParamSpec::String("file", "", "bag file to play (required)"),
-        ParamSpec::String("front_topic", "/front/image_raw", "front camera sensor_msgs/Image"),
-        ParamSpec::String("back_topic", "/back/image_raw", "back camera sensor_msgs/Image"),
-        ParamSpec::String("front_camera_info_topic", "/front/camera_info",
+        ParamSpec::String("front_topic", topic::kFrontImage, "front camera sensor_msgs/Image"),
+        ParamSpec::String("back_topic", topic::kBackImage, "back camera sensor_msgs/Image"),
+        ParamSpec::String("front_camera_info_topic", topic::kFrontCameraInfo,
                           "front sensor_msgs/CameraInfo, used when recorded; empty: ignore"),
-        ParamSpec::String("back_camera_info_topic", "/back/camera_info",
+        ParamSpec::String("back_camera_info_topic", topic::kBackCameraInfo,
                           "back sensor_msgs/CameraInfo, used when recorded; empty: ignore"),
         ParamSpec::Double("image_timeout_s", 0.25, "s", 0.001, 10.0,
                           "oldest image grab() still returns, as the ros1 backend's watchdog"),
@@ -61,7 +58,7 @@ class BagBackend final : public Backend {
       throw std::runtime_error("bag backend: can not read " + path_ + ": " + e.what());
     }
     // Recorded runs (they carry their scenario) keep the run's clock; other bags start at 0.
-    rosbag::View scenario(bag_, rosbag::TopicQuery(kScenarioTopic));
+    rosbag::View scenario(bag_, rosbag::TopicQuery(topic::kScenario));
     std::vector<std::string> wanted = {topics_[0], topics_[1]};
     for (const std::string& t : info_topics_)
       if (!t.empty()) wanted.push_back(t);
@@ -70,7 +67,7 @@ class BagBackend final : public Backend {
       throw std::runtime_error("bag backend: " + path_ + " has no messages on " + topics_[0] +
                                " or " + topics_[1]);
     }
-    origin_s_ = scenario.size() > 0 ? kBagEpochS : view_->getBeginTime().toSec();
+    origin_s_ = run_clock_origin(scenario.size() > 0, view_->getBeginTime().toSec());
     it_ = view_->begin();
     if (!advance()) throw std::runtime_error("bag backend: " + path_ + " holds no usable image");
   }
@@ -103,11 +100,6 @@ class BagBackend final : public Backend {
     double stamp_s = 0.0;
   };
 
-  // Bag time -> run clock, rounded to microseconds so a recorded run's stamps come back exact.
-  double run_time_of(const ros::Time& t) const {
-    return std::round((t.toSec() - origin_s_) * 1e6) / 1e6;
-  }
-
   // Reads every message up to and including the next image stamp (and any other image with
   // the same stamp). Returns false at the end of the bag or on a bad image (error_).
   bool advance() {
@@ -115,7 +107,7 @@ class BagBackend final : public Backend {
     while (it_ != view_->end()) {
       // A copy: the iterator reuses its instance on ++.
       const rosbag::MessageInstance m = *it_;
-      const double t_s = run_time_of(m.getTime());
+      const double t_s = run_time_of(m.getTime().toSec(), origin_s_);
       const std::string& topic = m.getTopic();
       const int camera = topic == topics_[0] ? 0 : (topic == topics_[1] ? 1 : -1);
       if (camera >= 0 && tick_s && t_s > *tick_s + 1e-9) break;  // next tick's image

@@ -2,14 +2,18 @@
 // sensor_msgs/Image topics, velocity commands go out as geometry_msgs/Twist. A watchdog thread
 // enforces the safety rules independently of the control loop (which may be busy in a
 // detector): zero velocity while the primary camera's images are stale, while the e-stop is
-// engaged, after a signal, after a fatal error and on shutdown.
+// engaged, once the host asked to stop, after a fatal error and on shutdown.
+//
+// Signals belong to the host: this backend installs no handler and keeps roscpp from
+// installing its own. The host's stop request (its StopToken, see set_stop_token()) ends the
+// waits in start(), grab() and step(), so the loop sees it within a tick even while it is held
+// by an e-stop or a silent camera.
 #include <geometry_msgs/Twist.h>
 #include <pthread.h>
 #include <ros/ros.h>
 #include <sched.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
-#include <signal.h>
 #include <std_msgs/Bool.h>
 
 #include <atomic>
@@ -25,17 +29,14 @@
 #include <thread>
 
 #include "cropnav/core/plugin.hpp"
+#include "cropnav/core/run_loop.hpp"
+#include "cropnav/ros1/bag_io.hpp"
 #include "cropnav/ros1/image_conversion.hpp"
 
 namespace cropnav::ros1 {
 namespace {
 
 using SteadyClock = std::chrono::steady_clock;
-
-// Set by the signal handler; read by the watchdog and step(). A plain flag is all a signal
-// handler may touch.
-std::atomic<int> g_signal{0};
-void on_signal(int signal_number) { g_signal.store(signal_number); }
 
 struct Camera {
   std::string topic;
@@ -57,17 +58,17 @@ class Ros1Backend final : public Backend {
 
   ParamSpecs parameters() const override {
     return {
-        ParamSpec::String("front_topic", "/front/image_raw",
+        ParamSpec::String("front_topic", topic::kFrontImage,
                           "sensor_msgs/Image topic of the front camera"),
-        ParamSpec::String("back_topic", "/back/image_raw",
+        ParamSpec::String("back_topic", topic::kBackImage,
                           "sensor_msgs/Image topic of the back camera"),
-        ParamSpec::String("front_camera_info_topic", "/front/camera_info",
+        ParamSpec::String("front_camera_info_topic", topic::kFrontCameraInfo,
                           "sensor_msgs/CameraInfo of the front camera, used when published; "
                           "empty: ignore"),
-        ParamSpec::String("back_camera_info_topic", "/back/camera_info",
+        ParamSpec::String("back_camera_info_topic", topic::kBackCameraInfo,
                           "sensor_msgs/CameraInfo of the back camera; empty: ignore"),
-        ParamSpec::String("cmd_vel_topic", "/cmd_vel", "geometry_msgs/Twist output topic"),
-        ParamSpec::String("estop_topic", "/estop",
+        ParamSpec::String("cmd_vel_topic", topic::kCmdVel, "geometry_msgs/Twist output topic"),
+        ParamSpec::String("estop_topic", topic::kEstop,
                           "std_msgs/Bool e-stop: true forces zero velocity until false; "
                           "empty: none"),
         ParamSpec::Double("image_timeout_s", 0.25, "s", 0.01, 10.0,
@@ -117,6 +118,8 @@ class Ros1Backend final : public Backend {
     }
   }
 
+  void set_stop_token(const StopToken* token) override { stop_token_ = token; }
+
   void start(const Robot& robot, const ParamSet& /*world*/, std::uint64_t /*seed*/) override {
     const RobotDescription description = robot.describe();
     cameras_[0].mapper = std::make_unique<IntrinsicsMapper>(description.front_camera.intrinsics);
@@ -148,7 +151,7 @@ class Ros1Backend final : public Backend {
       primary_ = static_cast<int>(id);
       grabbed_since_step_ = true;
       const double wait_start_s = wall_s();
-      while (fatal_.empty() && !stopping_ && g_signal.load() == 0 &&
+      while (fatal_.empty() && !stopping_ && !stop_requested() &&
              (estop_ || !fresh_locked(camera))) {
         // An engaged e-stop waits for the operator; a silent camera only so long.
         if (!estop_ && wall_s() - wait_start_s > image_lost_timeout_s_) {
@@ -207,7 +210,8 @@ class Ros1Backend final : public Backend {
         std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(dt_s));
     next_deadline_ = std::max(next_deadline_ + period, SteadyClock::now());
     std::unique_lock<std::mutex> lock(mutex_);
-    wake_.wait_until(lock, next_deadline_, [&] { return !fatal_.empty(); });
+    // A stop request ends the wait early; the loop then stops the run itself (interrupted).
+    wake_.wait_until(lock, next_deadline_, [&] { return !fatal_.empty() || stop_requested(); });
     return fatal_.empty();
   }
 
@@ -222,7 +226,6 @@ class Ros1Backend final : public Backend {
   }
 
   void stop() override {
-    restore_signals();
     if (!ros_started_) return;
     ros_started_ = false;
     {
@@ -257,14 +260,20 @@ class Ros1Backend final : public Backend {
     ros::M_string remappings;
     if (!master_uri_.empty()) remappings["__master"] = master_uri_;
     if (!ros::isInitialized()) {
-      // Our own signal handling: roscpp's would shut the node down before the zero Twist.
+      // The host owns SIGINT/SIGTERM: roscpp's own handler would shut the node down behind
+      // the host's back, before the loop's zero Twist.
       ros::init(remappings, node_name_, ros::init_options::NoSigintHandler);
     }
-    install_signals();
     const auto master_deadline =
         SteadyClock::now() + std::chrono::duration<double>(master_timeout_s_);
     while (!ros::master::check()) {
-      if (SteadyClock::now() > master_deadline || g_signal.load() != 0) {
+      if (stop_requested()) {
+        throw std::runtime_error(
+            "ros1 backend: stopped by the host while waiting for the ROS "
+            "master at " +
+            ros::master::getURI());
+      }
+      if (SteadyClock::now() > master_deadline) {
         std::ostringstream why;
         why << "ros1 backend: no ROS master at " << ros::master::getURI() << " after "
             << master_timeout_s_
@@ -314,6 +323,12 @@ class Ros1Backend final : public Backend {
         std::lock_guard<std::mutex> lock(mutex_);
         if (!fatal_.empty()) throw std::runtime_error("ros1 backend: " + fatal_);
         if (cameras_[0].latest) break;
+      }
+      if (stop_requested()) {
+        throw std::runtime_error(
+            "ros1 backend: stopped by the host while waiting for the first "
+            "image on " +
+            cameras_[0].topic);
       }
       if (SteadyClock::now() > deadline) {
         throw std::runtime_error("ros1 backend: no image on " + cameras_[0].topic + " within " +
@@ -407,7 +422,7 @@ class Ros1Backend final : public Backend {
   std::string hold_reason_locked() const {
     if (stopping_) return "stopping";
     if (!fatal_.empty()) return fatal_;
-    if (g_signal.load() != 0) return "signal";
+    if (stop_requested()) return "stop requested";
     if (estop_) return "e-stop";
     const Camera& primary = cameras_[primary_];
     if (!fresh_locked(primary)) {
@@ -452,10 +467,6 @@ class Ros1Backend final : public Backend {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         if (stopping_) return;
-        if (const int signal_number = g_signal.load(); signal_number != 0 && fatal_.empty()) {
-          fail_locked(std::string("interrupted by ") +
-                      (signal_number == SIGINT ? "SIGINT (Ctrl-C)" : "SIGTERM"));
-        }
         const std::string reason = hold_reason_locked();
         const bool moving = last_published_.v_mps != 0.0 || last_published_.omega_radps != 0.0;
         if (!reason.empty() && (moving || wall_s() - last_publish_s_ > 0.1)) {
@@ -499,23 +510,8 @@ class Ros1Backend final : public Backend {
     }
   }
 
-  void install_signals() {
-    g_signal.store(0);
-    struct sigaction action {};
-    action.sa_handler = on_signal;
-    sigemptyset(&action.sa_mask);
-    // A second Ctrl-C gets the default action: a way out if shutdown itself hangs.
-    action.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &action, &old_sigint_);
-    sigaction(SIGTERM, &action, &old_sigterm_);
-    signals_installed_ = true;
-  }
-  void restore_signals() {
-    if (!signals_installed_) return;
-    sigaction(SIGINT, &old_sigint_, nullptr);
-    sigaction(SIGTERM, &old_sigterm_, nullptr);
-    signals_installed_ = false;
-  }
+  // The host's stop request: an atomic flag, safe to poll from any thread.
+  bool stop_requested() const { return stop_token_ != nullptr && stop_token_->requested(); }
 
   // Parameters
   std::string cmd_vel_topic_, estop_topic_, node_name_, master_uri_;
@@ -546,9 +542,7 @@ class Ros1Backend final : public Backend {
   ros::Publisher cmd_pub_;
   ros::Subscriber estop_sub_;
   std::thread watchdog_, master_monitor_;
-  bool signals_installed_ = false;
-  struct sigaction old_sigint_ {
-  }, old_sigterm_{};
+  const StopToken* stop_token_ = nullptr;  // the host's; outlives the run
 };
 
 }  // namespace

@@ -11,8 +11,10 @@
 
 namespace cropnav {
 
+class StopToken;  // cropnav/core/run_loop.hpp
+
 /// Bumped whenever an interface below or a type in types.hpp/params.hpp changes layout.
-constexpr std::uint32_t kAbiVersion = 1;
+constexpr std::uint32_t kAbiVersion = 2;
 #define CROPNAV_CORE_VERSION "0.1.0"
 
 #define CROPNAV_STRINGIFY_(x) #x
@@ -105,6 +107,11 @@ class BOOST_SYMBOL_VISIBLE Backend : public Plugin {
   /// Called once after configure(). `robot` is the robot plugin itself (for its description
   /// and drive mixing); it outlives the backend.
   virtual void start(const Robot& robot, const ParamSet& world, std::uint64_t seed) = 0;
+  /// The host's stop request (SIGINT/SIGTERM), for backends that wait inside start(), grab()
+  /// or step() (hardware held by an e-stop or a silent camera): they poll it and return early,
+  /// so the loop sees the request within a tick. Plugins never install signal handlers.
+  /// Called before start(); the token outlives the backend's run. Null: none.
+  virtual void set_stop_token(const StopToken* /*token*/) {}
   /// Current time on the backend's clock (simulated or wall), seconds.
   virtual double now_s() const = 0;
   /// Capture one camera now. The view stays valid until the next grab() or step().

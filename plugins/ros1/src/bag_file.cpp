@@ -1,5 +1,6 @@
-// core/cli/bag_io.hpp on top of rosbag_storage (rosbag::Bag, rosbag::View). Linked into the
-// `cropnav` executable only; the core library stays free of ROS.
+// The bag writer and reader of bag_io.hpp on top of rosbag_storage (rosbag::Bag,
+// rosbag::View): cropnav_ros1_bag, linked into the `cropnav` executable (the core library stays
+// free of ROS).
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
@@ -11,13 +12,13 @@
 #include <cmath>
 #include <set>
 
-#include "bag_io.hpp"
+#include "cropnav/ros1/bag_io.hpp"
 #include "cropnav/ros1/image_conversion.hpp"
 
-namespace cropnav::cli {
+namespace cropnav::ros1 {
 namespace {
 
-ros::Time bag_time(double stamp_s) { return ros::Time(kBagEpochS + stamp_s); }
+ros::Time bag_time(double stamp_s) { return ros::Time(bag_time_of(stamp_s)); }
 
 const char* encoding_of(PixelFormat format) {
   switch (format) {
@@ -157,8 +158,6 @@ void open_for_reading(rosbag::Bag& bag, const std::string& path) {
 
 }  // namespace
 
-bool bag_support_available() { return true; }
-
 std::unique_ptr<BagWriter> open_bag_writer(const std::string& path) {
   return std::make_unique<RosBagWriter>(path);
 }
@@ -178,7 +177,7 @@ BagSummary read_bag_summary(const std::string& path) {
     for (auto& [name, topic] : topics) {
       topic.messages = rosbag::View(bag, rosbag::TopicQuery(name)).size();
       summary.topics.push_back(topic);
-      if (name == BagTopics{}.scenario) summary.recorded_run = true;
+      if (name == topic::kScenario) summary.recorded_run = true;
     }
     if (view.size() > 0) {
       summary.start_s = view.getBeginTime().toSec();
@@ -193,7 +192,7 @@ BagSummary read_bag_summary(const std::string& path) {
 void read_bag(const std::string& path, const std::vector<std::string>& topics,
               const std::function<bool(const BagMessage&)>& on_message) {
   const BagSummary summary = read_bag_summary(path);
-  const double origin_s = summary.recorded_run ? kBagEpochS : summary.start_s;
+  const double origin_s = run_clock_origin(summary.recorded_run, summary.start_s);
   rosbag::Bag bag;
   open_for_reading(bag, path);
   bool in_callback = false;  // errors of the caller's callback pass through unchanged
@@ -205,15 +204,14 @@ void read_bag(const std::string& path, const std::vector<std::string>& topics,
       BagMessage out;
       out.topic = instance.getTopic();
       out.datatype = instance.getDataType();
-      // Rounded to microseconds: a recorded run's stamps come back as the run wrote them.
-      out.stamp_s = std::round((instance.getTime().toSec() - origin_s) * 1e6) / 1e6;
+      out.stamp_s = run_time_of(instance.getTime().toSec(), origin_s);
       if (auto image = instance.instantiate<sensor_msgs::Image>()) {
         out.kind = BagMessage::Kind::kImage;
-        out.image_error = ros1::convert_image(
-            ros1::RawImage{image->encoding, static_cast<int>(image->width),
-                           static_cast<int>(image->height), static_cast<int>(image->step),
-                           image->data.data(), image->data.size()},
-            out.image);
+        out.image_error =
+            convert_image(RawImage{image->encoding, static_cast<int>(image->width),
+                                   static_cast<int>(image->height), static_cast<int>(image->step),
+                                   image->data.data(), image->data.size()},
+                          out.image);
         out.image.stamp_s = out.stamp_s;
       } else if (auto info = instance.instantiate<sensor_msgs::CameraInfo>()) {
         out.kind = BagMessage::Kind::kCameraInfo;
@@ -241,4 +239,15 @@ void read_bag(const std::string& path, const std::vector<std::string>& topics,
   }
 }
 
-}  // namespace cropnav::cli
+RecordedCommands read_recorded_commands(const std::string& path, const BagSummary& summary) {
+  RecordedCommands recorded;
+  recorded.topic = recorded_command_topic(summary);
+  if (recorded.topic.empty()) return recorded;
+  read_bag(path, {recorded.topic}, [&](const BagMessage& m) {
+    recorded.by_stamp_us[stamp_us(m.stamp_s)] = m.twist;
+    return true;
+  });
+  return recorded;
+}
+
+}  // namespace cropnav::ros1
