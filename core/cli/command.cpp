@@ -1,5 +1,7 @@
 #include "command.hpp"
 
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "cropnav/core/host.hpp"
@@ -39,6 +41,34 @@ std::vector<Override> parse_overrides(const std::vector<std::string>& sets) {
   std::vector<Override> overrides;
   for (const auto& text : sets) overrides.push_back(parse_override(text));
   return overrides;
+}
+
+void ScenarioOptions::declare(po::options_description& options,
+                              po::positional_options_description& positional,
+                              const std::string& scenario_help, const std::string& out_help,
+                              bool scenario_required) {
+  po::typed_value<std::string>* scenario = po::value(&scenario_path);
+  if (scenario_required) scenario->required();
+  options.add_options()                                                                         //
+      ("scenario", scenario, scenario_help.c_str())                                             //
+      ("out", po::value(&out_dir), out_help.c_str())                                            //
+      ("set", po::value(&sets)->composing(), "override a key: --set a.b.c=value (repeatable)")  //
+      ("quiet", po::bool_switch(&quiet), "no progress line and no summary table");
+  positional.add("scenario", 1);
+}
+
+void create_output_folder(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create --out folder '" + dir + "': " + ec.message());
+}
+
+void write_output_file(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot open '" + path + "' for writing");
+  write(out);
+  out.close();
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
 }
 
 int run_guarded(const std::string& command, const std::function<int()>& body) {

@@ -51,6 +51,29 @@ bool parse_command_line(const std::vector<std::string>& args,
 /// `--set KEY=VALUE` strings -> overrides (ConfigError on a malformed one).
 std::vector<Override> parse_overrides(const std::vector<std::string>& sets);
 
+/// The option preamble most commands share: SCENARIO (positional), --out DIR,
+/// --set KEY=VALUE (repeatable) and --quiet.
+struct ScenarioOptions {
+  std::string scenario_path;
+  std::string out_dir;
+  std::vector<std::string> sets;
+  bool quiet = false;
+
+  /// Declares them; the help texts say what the command does with each.
+  void declare(boost::program_options::options_description& options,
+               boost::program_options::positional_options_description& positional,
+               const std::string& scenario_help, const std::string& out_help,
+               bool scenario_required);
+  std::vector<Override> overrides() const { return parse_overrides(sets); }
+};
+
+/// Creates `dir` (and its parents); throws std::runtime_error naming it when that fails.
+void create_output_folder(const std::string& dir);
+
+/// Writes one output file through `write` and checks the stream after closing it, so a full
+/// disk is an error naming the file rather than a truncated file.
+void write_output_file(const std::string& path, const std::function<void(std::ostream&)>& write);
+
 /// Runs body, turning ConfigError into exit 2 and PluginError / other exceptions into exit 1,
 /// each with a one-line "cropnav COMMAND: error: ..." on stderr.
 int run_guarded(const std::string& command, const std::function<int()>& body);

@@ -54,7 +54,7 @@ RowFeature row_feature_from_line(double a_px, double b, const CameraIntrinsics& 
   const double b_n = b * K.fy_px / K.fx_px;
   const double x_lo = (0.0 - K.cx_px) / K.fx_px;
   const double x_hi = (K.width_px - 1.0 - K.cx_px) / K.fx_px;
-  const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
+  const double y_bottom = bottom_row_y(K);
   RowFeature s;
   // Going up the image (y decreasing by 1) the line moves by -b_n in x.
   s.theta_rad = std::atan2(-b_n, 1.0);
@@ -145,9 +145,7 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
 
   out.feature = row_feature_from_line(fit.a_px, fit.b, setup.intrinsics);
   out.has_feature = true;
-  const CameraIntrinsics& K = setup.intrinsics;
-  const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
-  out.lateral_error = out.feature.x + (out.feature.y - y_bottom) * std::tan(out.feature.theta_rad);
+  out.lateral_error = bottom_crossing_x(out.feature, setup.intrinsics);
 
   // Move the window onto the row: slope from the fitted line on the ground, offset through
   // the inliers' mean ground position.
@@ -196,8 +194,7 @@ bool Navigation::window_feature(CameraId camera, NavigationOutput& out) const {
     return false;
   const double slope_px = (u1 - u0) / (v1 - v0);
   out.feature = row_feature_from_line(u0 - slope_px * v0, slope_px, K);
-  const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
-  out.lateral_error = out.feature.x + (out.feature.y - y_bottom) * std::tan(out.feature.theta_rad);
+  out.lateral_error = bottom_crossing_x(out.feature, K);
   out.has_feature = true;
   out.feature_from_window = true;
   return true;
@@ -305,6 +302,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
         what << "no crops in the window after " << blind_distance_m_ << " m: no further row";
         done_reason_ = rows_followed_ > 0 ? "field done" : "no row found";
         finished_field_ = rows_followed_ > 0;
+        done_cause_ = finished_field_ ? DoneCause::kFieldDone : DoneCause::kNoRowFound;
         transition(stamp_s, NavState::kDone, what.str());
       }
       break;
@@ -344,6 +342,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
           out.reset_controller = true;
         } else {
           done_reason_ = "lost the row";
+          done_cause_ = DoneCause::kRowLost;
           transition(stamp_s, NavState::kDone, "window empty in both cameras while following");
         }
       } else if (crops2) {

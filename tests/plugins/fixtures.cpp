@@ -2,6 +2,7 @@
 // They are test fixtures only (built into build/tests/plugins, never shipped): each declares
 // parameters of every type so the scenario validator can be exercised without the real
 // detectors, controllers, robots and backends.
+#include <cmath>
 #include <stdexcept>
 
 #include "cropnav/core/plugin.hpp"
@@ -48,7 +49,8 @@ CROPNAV_EXPORT_PLUGIN(detector, "fixture", FixtureDetector, "test fixture: brigh
 #endif
 
 #if defined(CROPNAV_FIXTURE_CONTROLLER)
-// omega = -gain * x: a proportional law, so tests can check the value that comes back.
+// omega = -gain * x: a proportional law, so tests can check the value that comes back; a
+// non-finite x is "no valid control".
 class FixtureController final : public cropnav::Controller {
  public:
   ParamSpecs parameters() const override {
@@ -56,8 +58,10 @@ class FixtureController final : public cropnav::Controller {
   }
   void configure(const cropnav::ParamSet& params) override { gain_ = params.get_double("gain"); }
   void reset() override {}
-  cropnav::VelocityCommand compute(const cropnav::ControlInput& input) override {
-    return {input.v_ref_mps, -gain_ * input.feature.x};
+  cropnav::ControlOutput compute(const cropnav::ControlInput& input) override {
+    if (!std::isfinite(input.feature.x))
+      return {{input.v_ref_mps, 0.0}, false, "non-finite feature x"};
+    return {{input.v_ref_mps, -gain_ * input.feature.x}, true, {}};
   }
 
  private:

@@ -49,7 +49,7 @@ class IbvsController final : public Controller {
 
   void reset() override {}  // the law is memoryless
 
-  VelocityCommand compute(const ControlInput& input) override {
+  ControlOutput compute(const ControlInput& input) override {
     CameraMount mount = input.camera_setup.mount;
     if (tilt_rad_) mount.tilt_rad = *tilt_rad_;
     if (height_m_) mount.z_m = *height_m_;
@@ -57,12 +57,22 @@ class IbvsController final : public Controller {
     const ServoResult r =
         servo(input.feature, mount, input.camera_setup.intrinsics, input.v_ref_mps, gain_x_,
               gain_theta_, angle_weight_, column_angle_weight_);
-    VelocityCommand command;
-    command.v_mps = input.v_ref_mps;
+    ControlOutput out;
+    out.command.v_mps = input.v_ref_mps;
+    if (r.singular) {
+      // No yaw rate moves the feature (J_ω = 0): there is nothing to servo on.
+      out.valid = false;
+      out.reason = "singular interaction: no yaw rate changes the feature";
+      return out;
+    }
+    if (!std::isfinite(r.omega_radps)) {
+      out.valid = false;
+      out.reason = "non-finite yaw rate";
+      return out;
+    }
     const double limit = std::max(0.0, input.max_yaw_rate_radps);
-    command.omega_radps =
-        std::isfinite(r.omega_radps) ? std::clamp(r.omega_radps, -limit, limit) : 0.0;
-    return command;
+    out.command.omega_radps = std::clamp(r.omega_radps, -limit, limit);
+    return out;
   }
 
  private:

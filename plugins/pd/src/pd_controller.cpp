@@ -11,12 +11,6 @@
 namespace cropnav::pd {
 namespace {
 
-double wrap_line_angle(double theta_rad) {
-  double a = std::fmod(theta_rad + M_PI / 2.0, M_PI);
-  if (a < 0.0) a += M_PI;
-  return a - M_PI / 2.0;
-}
-
 class PdController final : public Controller {
  public:
   ParamSpecs parameters() const override {
@@ -40,12 +34,16 @@ class PdController final : public Controller {
 
   void reset() override { has_previous_ = false; }
 
-  VelocityCommand compute(const ControlInput& input) override {
-    const CameraIntrinsics& K = input.camera_setup.intrinsics;
-    const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
-    const double theta = wrap_line_angle(input.feature.theta_rad);
-    // Moving up the image (y decreasing) the line moves right by tan Θ per unit.
-    const double x_bottom = input.feature.x + (input.feature.y - y_bottom) * std::tan(theta);
+  ControlOutput compute(const ControlInput& input) override {
+    RowFeature feature = input.feature;
+    feature.theta_rad = wrap_line_angle(feature.theta_rad);
+    const double theta = feature.theta_rad;
+    const double x_bottom = bottom_crossing_x(feature, input.camera_setup.intrinsics);
+    if (!std::isfinite(x_bottom) || !std::isfinite(theta)) {
+      // Keeps the derivative's memory clean: the next finite feature starts it afresh.
+      has_previous_ = false;
+      return ControlOutput{{input.v_ref_mps, 0.0}, false, "non-finite row feature"};
+    }
 
     double dx_dt = 0.0;
     if (has_previous_ && input.stamp_s > previous_stamp_s_) {
@@ -65,8 +63,9 @@ class PdController final : public Controller {
     const double sigma = faces_travel ? 1.0 : -1.0;
     double omega = -(sigma * (kp_x_ * x_bottom + kd_x_ * dx_dt) + kp_theta_ * theta);
     const double limit = std::max(0.0, input.max_yaw_rate_radps);
-    omega = std::isfinite(omega) ? std::clamp(omega, -limit, limit) : 0.0;
-    return VelocityCommand{input.v_ref_mps, omega};
+    if (!std::isfinite(omega))
+      return ControlOutput{{input.v_ref_mps, 0.0}, false, "non-finite yaw rate"};
+    return ControlOutput{{input.v_ref_mps, std::clamp(omega, -limit, limit)}, true, {}};
   }
 
  private:

@@ -33,7 +33,7 @@ TEST_CASE("a valid scenario is loaded, validated, defaulted and its plugins conf
   CHECK(s.robot_plugin->describe().track_m == 0.8);
   ControlInput input;
   input.feature.x = 1.0;
-  CHECK(s.controller_plugin->compute(input).omega_radps == Approx(-2.5));
+  CHECK(s.controller_plugin->compute(input).command.omega_radps == Approx(-2.5));
 }
 
 TEST_CASE("overrides replace and add keys at any depth", "[config]") {

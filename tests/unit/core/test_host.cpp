@@ -42,7 +42,9 @@ TEST_CASE("a good plugin of each kind loads, configures and answers", "[host]") 
   ControlInput input;
   input.feature.x = 0.1;
   input.v_ref_mps = 0.4;
-  const VelocityCommand command = controller->compute(input);
+  const ControlOutput control = controller->compute(input);
+  CHECK(control.valid);
+  const VelocityCommand& command = control.command;
   CHECK(command.v_mps == 0.4);
   CHECK(command.omega_radps == Approx(-0.2));
 
@@ -76,7 +78,7 @@ TEST_CASE("plugin objects keep their library loaded after the host is gone", "[h
   controller->configure(defaults_of(controller->parameters()));
   ControlInput input;
   input.feature.x = -0.5;
-  CHECK(controller->compute(input).omega_radps == Approx(0.5));
+  CHECK(controller->compute(input).command.omega_radps == Approx(0.5));
 }
 
 TEST_CASE("broken plugins are refused with the path, the expected and the found value", "[host]") {

@@ -282,7 +282,7 @@ TEST_CASE("navigation: kinematic robot covers a small field row by row", "[navig
       in.v_ref_mps = o.v_ref_mps;
       in.max_yaw_rate_radps = 2.0;
       in.stamp_s = tick * dt;
-      cmd = controller->compute(in);
+      cmd = controller->compute(in).command;
     }
     record.samples.push_back({tick * dt, x, y, yaw, cmd.v_mps, cmd.omega_radps, o.state, o.camera,
                               o.has_feature, o.lateral_error, o.feature.theta_rad,

@@ -3,6 +3,7 @@
 // from 20 cm and 15° off, front camera driving forward and back camera driving backward.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,7 +72,9 @@ Outcome drive(Controller& controller, bool back, double offset_m, double yaw_rad
     in.v_ref_mps = v;
     in.max_yaw_rate_radps = 2.0;
     in.stamp_s = tick * dt;
-    const VelocityCommand cmd = controller.compute(in);
+    const ControlOutput control = controller.compute(in);
+    REQUIRE(control.valid);
+    const VelocityCommand& cmd = control.command;
     x += cmd.v_mps * std::cos(yaw) * dt;
     y += cmd.v_mps * std::sin(yaw) * dt;
     yaw += cmd.omega_radps * dt;
@@ -114,8 +117,10 @@ TEST_CASE("controllers clamp the yaw rate to the robot's limit", "[controller]")
     in.feature.theta_rad = 0.5;
     in.v_ref_mps = 0.5;
     in.max_yaw_rate_radps = 0.3;
-    const VelocityCommand cmd = controller->compute(in);
+    const ControlOutput control = controller->compute(in);
     INFO(name);
+    CHECK(control.valid);
+    const VelocityCommand& cmd = control.command;
     CHECK(cmd.omega_radps == Approx(-0.3));  // turns right, at the limit
     CHECK(cmd.v_mps == Approx(0.5));
   }
@@ -135,5 +140,27 @@ TEST_CASE("ibvs assumes its own tilt when told to", "[controller]") {
   in.feature.y = 0.5;
   in.feature.theta_rad = 0.1;
   in.max_yaw_rate_radps = 5.0;
-  CHECK(a->compute(in).omega_radps != Approx(b->compute(in).omega_radps));
+  CHECK(a->compute(in).command.omega_radps != Approx(b->compute(in).command.omega_radps));
+}
+
+TEST_CASE("controllers say when they have no valid control", "[controller]") {
+  for (const std::string name : {"ibvs", "pd"}) {
+    auto controller = make_controller(name);
+    ControlInput in;
+    in.camera_setup = husky_like_camera(false);
+    in.feature.x = std::numeric_limits<double>::quiet_NaN();
+    in.feature.y = 0.5;
+    in.v_ref_mps = 0.5;
+    in.max_yaw_rate_radps = 1.0;
+    const ControlOutput control = controller->compute(in);
+    INFO(name);
+    CHECK_FALSE(control.valid);
+    CHECK_FALSE(control.reason.empty());
+    // A finite feature afterwards is valid again (no state poisoned by the NaN).
+    in.feature.x = 0.1;
+    in.stamp_s = 0.05;
+    const ControlOutput next = controller->compute(in);
+    CHECK(next.valid);
+    CHECK(std::isfinite(next.command.omega_radps));
+  }
 }

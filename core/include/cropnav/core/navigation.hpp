@@ -124,6 +124,9 @@ class Navigation {
   const std::string& done_reason() const { return done_reason_; }
   /// True when done because no row was found after a shift (the field is finished).
   bool finished_field() const { return finished_field_; }
+  /// Why the scheme reached done, typed (done_reason() is its text).
+  enum class DoneCause : int { kNotDone = 0, kFieldDone, kNoRowFound, kRowLost };
+  DoneCause done_cause() const { return done_cause_; }
   const GroundWindow& window() const { return window_; }
   /// Row spacing used for the next shift (the estimate in `estimate` mode once available).
   double row_spacing_for_shift_m() const;
@@ -165,6 +168,7 @@ class Navigation {
   double follow_distance_m_ = 0.0;  // travelled in the current follow_row segment
   int rows_followed_ = 0;
   bool finished_field_ = false;
+  DoneCause done_cause_ = DoneCause::kNotDone;
   std::string done_reason_;
   std::vector<NavigationEvent> events_;
   // Row spacing estimate of the current row (estimate mode): running sum of frame medians.

@@ -12,7 +12,7 @@
 namespace cropnav {
 
 /// Bumped whenever an interface below or a type in types.hpp/params.hpp changes layout.
-constexpr std::uint32_t kAbiVersion = 1;
+constexpr std::uint32_t kAbiVersion = 2;
 #define CROPNAV_CORE_VERSION "0.1.0"
 
 #define CROPNAV_STRINGIFY_(x) #x
@@ -78,13 +78,22 @@ struct ControlInput {
   double stamp_s = 0.0;
 };
 
+/// What the controller answers each tick. valid = false says "no valid control" (a singular
+/// law, a non-finite feature); the host then holds a safe command (no turning at the current
+/// speed) and counts the tick, so `command` is ignored.
+struct ControlOutput {
+  VelocityCommand command;
+  bool valid = true;
+  std::string reason;  // why there is no valid control, e.g. "singular: J_omega = 0"
+};
+
 /// Row feature -> velocity command.
 class BOOST_SYMBOL_VISIBLE Controller : public Plugin {
  public:
   ~Controller() override;
   /// Forget any state (called when the camera or the tracked row changes).
   virtual void reset() = 0;
-  virtual VelocityCommand compute(const ControlInput& input) = 0;
+  virtual ControlOutput compute(const ControlInput& input) = 0;
 };
 
 /// Geometry, masses, wheels, camera mounts, limits and drive mixing of one robot.

@@ -57,14 +57,17 @@ class StopToken {
 };
 
 /// One tick as the loop saw it, handed to observers after the command went to the backend.
+/// The tick on which the navigation reached done is handed over too (done = true): nothing
+/// was commanded on it (command is zero) and the backend was not stepped.
 struct TickView {
-  double t_s = 0.0;                 // backend clock
-  double t_since_start_s = 0.0;     // t_s minus the clock at start
+  double t_s = 0.0;              // backend clock
+  double t_since_start_s = 0.0;  // t_s minus the clock at start
   const NavigationOutput* output = nullptr;
   const Navigation* navigation = nullptr;
-  VelocityCommand command;          // after the limiter
+  VelocityCommand command;  // after the limiter
   const TrajectorySample* sample = nullptr;
-  Backend* backend = nullptr;       // for observers that grab more (the bag recorder)
+  Backend* backend = nullptr;  // for observers that grab more (the bag recorder)
+  bool done = false;           // the navigation is done: no command went out this tick
 };
 
 /// Sees a run without being able to change it. Every method may throw; the loop turns an
@@ -94,7 +97,7 @@ struct RunControl {
 /// Counters of things that went wrong without stopping the run (MuJoCo-style warnings).
 struct RunCounters {
   int ticks = 0;
-  int commands_sanitized = 0;   // non-finite command components replaced by a safe value
+  int commands_sanitized = 0;     // non-finite command components replaced by a safe value
   int ticks_without_control = 0;  // the controller reported no valid control
 };
 
@@ -102,7 +105,7 @@ struct RunResult {
   StopReason stop;
   bool finished_field = false;  // the scheme found no further row after a shift
   RunRecord record;
-  RunMetrics metrics;           // ground-truth metrics when the backend has them
+  RunMetrics metrics;  // ground-truth metrics when the backend has them
   RunCounters counters;
   double wall_time_s = 0.0;
 };

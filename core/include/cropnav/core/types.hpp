@@ -2,7 +2,9 @@
 // fixed-size vectorisable Eigen members here: plugins wrap these in their own types.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -36,6 +38,23 @@ struct Image {
   ImageView view() const {
     return ImageView{pixels.data(), width,  height, width * bytes_per_pixel(format),
                      format,        stamp_s};
+  }
+  /// A packed deep copy of a view (rows copied one by one: the view may have padding).
+  static Image copy_of(const ImageView& view) {
+    Image image;
+    image.width = view.width;
+    image.height = view.height;
+    image.format = view.format;
+    image.stamp_s = view.stamp_s;
+    if (view.empty()) return image;
+    const std::size_t row_bytes =
+        static_cast<std::size_t>(view.width) * bytes_per_pixel(view.format);
+    image.pixels.resize(row_bytes * static_cast<std::size_t>(view.height));
+    for (int row = 0; row < view.height; ++row) {
+      std::copy_n(view.data + static_cast<std::size_t>(row) * view.stride_bytes, row_bytes,
+                  image.pixels.begin() + static_cast<std::ptrdiff_t>(row * row_bytes));
+    }
+    return image;
   }
 };
 
@@ -85,6 +104,12 @@ struct RowLine {
   double u0_px = 0.0, v0_px = 0.0;  // bottom end
   double u1_px = 0.0, v1_px = 0.0;  // top end
   int support = 0;                  // plants that voted for it
+  /// u of the line (extended beyond its ends) at image row v; u0_px for a horizontal segment.
+  double u_at(double v_px) const {
+    const double dv = v1_px - v0_px;
+    if (std::abs(dv) < 1e-9) return u0_px;
+    return u0_px + (u1_px - u0_px) * (v_px - v0_px) / dv;
+  }
 };
 
 /// What a detector returns for one frame.
@@ -116,6 +141,25 @@ struct RowFeature {
   double theta_rad = 0.0;
   Border border = Border::kBottom;
 };
+
+/// Normalised y of the bottom pixel row's centre: where the row feature wants P.
+inline double bottom_row_y(const CameraIntrinsics& intrinsics) {
+  return (intrinsics.height_px - 1.0 - intrinsics.cy_px) / intrinsics.fy_px;
+}
+
+/// Wraps a line angle to [-π/2, π/2): a line and its reverse are the same line.
+inline double wrap_line_angle(double theta_rad) {
+  double a = std::fmod(theta_rad + M_PI / 2.0, M_PI);
+  if (a < 0.0) a += M_PI;
+  return a - M_PI / 2.0;
+}
+
+/// X of the feature's line where it crosses the bottom image row (extrapolated when P is on a
+/// side border): continuous as P moves between borders. Moving up the image (y decreasing) the
+/// line moves right by tan Θ per unit.
+inline double bottom_crossing_x(const RowFeature& feature, const CameraIntrinsics& intrinsics) {
+  return feature.x + (feature.y - bottom_row_y(intrinsics)) * std::tan(feature.theta_rad);
+}
 
 /// Body velocity command in the robot frame: forward speed and yaw rate (counter-clockwise +).
 struct VelocityCommand {

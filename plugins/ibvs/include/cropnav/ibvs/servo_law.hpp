@@ -103,17 +103,9 @@ inline Eigen::Matrix<double, 3, 6> feature_interaction(const RowFeature& s, doub
   return L;
 }
 
-/// Wraps a line angle to [-π/2, π/2): a line and its reverse are the same line.
-inline double wrap_line_angle(double theta_rad) {
-  double a = std::fmod(theta_rad + M_PI / 2.0, M_PI);
-  if (a < 0.0) a += M_PI;
-  return a - M_PI / 2.0;
-}
-
-/// Normalised y of the bottom pixel row's centre.
-inline double bottom_row_y(const CameraIntrinsics& K) {
-  return (K.height_px - 1.0 - K.cy_px) / K.fy_px;
-}
+// wrap_line_angle() and bottom_row_y() are the core's (types.hpp), shared with the navigation.
+using ::cropnav::bottom_row_y;
+using ::cropnav::wrap_line_angle;
 
 struct ServoResult {
   double omega_radps = 0.0;      // unclamped

@@ -1,4 +1,4 @@
-#include "nav_overlay.hpp"
+#include "cropnav/tools/nav_overlay.hpp"
 
 #include <cmath>
 #include <iomanip>
@@ -8,7 +8,7 @@
 
 #include "cropnav/core/camera_model.hpp"
 
-namespace cropnav::cli {
+namespace cropnav::tools {
 namespace {
 
 cv::Mat frame_to_bgr(const ImageView& frame) {
@@ -41,9 +41,7 @@ std::vector<cv::Point> ground_line_in_image(const CameraSetup& camera, double of
   return points;
 }
 
-}  // namespace
-
-cv::Mat draw_navigation_overlay(const OverlayInput& in) {
+cv::Mat draw_overlay(const OverlayInput& in) {
   cv::Mat image = frame_to_bgr(in.frame);
   if (image.empty()) return image;
   const Detections* det = in.detections;
@@ -103,12 +101,22 @@ cv::Mat draw_navigation_overlay(const OverlayInput& in) {
   return image;
 }
 
-}  // namespace cropnav::cli
+}  // namespace
+
+Image draw_navigation_overlay(const OverlayInput& input) {
+  const cv::Mat image = draw_overlay(input);
+  Image out;
+  if (image.empty()) return out;
+  return Image::copy_of(ImageView{image.data, image.cols, image.rows, static_cast<int>(image.step),
+                                  PixelFormat::kBgr8, input.stamp_s});
+}
+
+}  // namespace cropnav::tools
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-namespace cropnav::cli {
+namespace cropnav::tools {
 
 RunImagery::RunImagery(std::string out_dir, bool key_frames, std::string video_path, double fps)
     : out_dir_(std::move(out_dir)),
@@ -116,87 +124,96 @@ RunImagery::RunImagery(std::string out_dir, bool key_frames, std::string video_p
       video_path_(std::move(video_path)),
       fps_(fps) {}
 
+void RunImagery::on_start(const Scenario& scenario, Backend& /*backend*/) {
+  window_width_m_ = NavigationConfig::from_params(scenario.navigation).window_width_m;
+}
+
 void RunImagery::on_frame(CameraId camera, const ImageView& frame, const Detections& detections) {
   if (!active() || frame.empty()) return;
   Captured& c = last_[static_cast<int>(camera)];
-  const int type = frame.format == PixelFormat::kGray8 ? CV_8UC1 : CV_8UC3;
-  cv::Mat(frame.height, frame.width, type, const_cast<std::uint8_t*>(frame.data),
-          static_cast<size_t>(frame.stride_bytes))
-      .copyTo(c.frame);
-  c.format = frame.format;
+  c.frame = Image::copy_of(frame);
   c.detections = detections;
   c.valid = true;
 }
 
-cv::Mat RunImagery::draw(Tick& tick) {
-  tick.input.frame = ImageView{tick.captured.frame.data, tick.captured.frame.cols,
-                               tick.captured.frame.rows, static_cast<int>(tick.captured.frame.step),
-                               tick.captured.format,     tick.input.stamp_s};
-  tick.input.detections = &tick.captured.detections;
-  tick.input.output = &tick.output;
-  return draw_navigation_overlay(tick.input);
+namespace {
+cv::Mat draw(const RunImagery::Tick& tick) {
+  OverlayInput input = tick.input;
+  input.frame = tick.captured.frame.view();
+  input.frame.stamp_s = input.stamp_s;
+  input.detections = &tick.captured.detections;
+  input.output = &tick.output;
+  return draw_overlay(input);
 }
+}  // namespace
 
-void RunImagery::save(Tick& tick, const std::string& name) {
+void RunImagery::save(const Tick& tick, const std::string& name) {
   if (!tick.valid) return;
   const std::string path = out_dir_ + "/" + name;
   if (!cv::imwrite(path, draw(tick))) warnings_ += "could not write " + path + "; ";
 }
 
-void RunImagery::on_tick(double stamp_s, const NavigationOutput& output,
-                         const Navigation& navigation, double window_width_m) {
-  if (!active()) return;
+void RunImagery::on_tick(const TickView& tick) {
+  if (!active() || tick.output == nullptr || tick.navigation == nullptr) return;
+  const NavigationOutput& output = *tick.output;
   previous_ = std::move(current_);
   current_ = Tick{};
   const Captured& captured = last_[static_cast<int>(output.camera)];
   if (captured.valid) {
     current_.captured = captured;
     current_.output = output;
-    current_.input.camera = navigation.assumed_camera(output.camera);
-    current_.input.window = navigation.window();
-    current_.input.window_width_m = window_width_m;
-    current_.input.stamp_s = stamp_s;
+    current_.input.camera = tick.navigation->assumed_camera(output.camera);
+    current_.input.window = tick.navigation->window();
+    current_.input.window_width_m = window_width_m_;
+    current_.input.stamp_s = tick.t_s;
     current_.valid = true;
   }
-  if (key_frames_pending_) {
-    const NavState state = output.state;
-    if (state == NavState::kFollowRow && previous_state_ != NavState::kFollowRow) {
-      follow_since_s_ = stamp_s;
-    }
-    if (!saved_follow_ && state == NavState::kFollowRow && stamp_s - follow_since_s_ >= 3.0) {
-      save(current_, "camera_1_follow_row.png");
-      saved_follow_ = true;
-    }
-    if (!saved_row_end_ && state == NavState::kExitRow && previous_state_ == NavState::kFollowRow) {
-      save(previous_, "camera_2_row_end.png");  // the last frame of the row, primary camera
-      save(current_, "camera_3_exit_row.png");  // cameras swapped
-      saved_row_end_ = saved_exit_ = true;
-    }
-    if (!saved_shift_ && state == NavState::kEnterRow && previous_state_ == NavState::kExitRow) {
-      save(current_, "camera_4_window_shift.png");
-      saved_shift_ = true;
-    }
-    previous_state_ = state;
-    key_frames_pending_ = !(saved_follow_ && saved_row_end_ && saved_exit_ && saved_shift_);
+  if (key_frames_pending_) pick_key_frames(tick.t_s, output.state);
+  if (!video_path_.empty() && current_.valid) append_video(current_);
+}
+
+void RunImagery::pick_key_frames(double stamp_s, NavState state) {
+  if (state == NavState::kFollowRow && previous_state_ != NavState::kFollowRow) {
+    follow_since_s_ = stamp_s;
   }
-  if (!video_path_.empty() && current_.valid) {
-    const cv::Mat overlay = draw(current_);
-    auto* writer = static_cast<cv::VideoWriter*>(video_);
-    if (writer == nullptr) {
-      writer = new cv::VideoWriter(video_path_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_,
-                                   overlay.size(), true);
-      video_ = writer;
-      video_size_ = overlay.size();
-      if (!writer->isOpened()) warnings_ += "could not open video " + video_path_ + "; ";
-    }
-    if (writer->isOpened()) {
-      // Front and back cameras may differ in size: every video frame has the first one's.
-      cv::Mat frame = overlay;
-      if (overlay.size() != video_size_) cv::resize(overlay, frame, video_size_);
-      writer->write(frame);
-    }
+  if (!saved_follow_ && state == NavState::kFollowRow && stamp_s - follow_since_s_ >= 3.0) {
+    save(current_, "camera_1_follow_row.png");
+    saved_follow_ = true;
+  }
+  if (!saved_row_end_ && state == NavState::kExitRow && previous_state_ == NavState::kFollowRow) {
+    save(previous_, "camera_2_row_end.png");  // the last frame of the row, primary camera
+    save(current_, "camera_3_exit_row.png");  // cameras swapped
+    saved_row_end_ = saved_exit_ = true;
+  }
+  if (!saved_shift_ && state == NavState::kEnterRow && previous_state_ == NavState::kExitRow) {
+    save(current_, "camera_4_window_shift.png");
+    saved_shift_ = true;
+  }
+  previous_state_ = state;
+  key_frames_pending_ = !(saved_follow_ && saved_row_end_ && saved_exit_ && saved_shift_);
+}
+
+void RunImagery::append_video(const Tick& tick) {
+  const cv::Mat overlay = draw(tick);
+  auto* writer = static_cast<cv::VideoWriter*>(video_);
+  if (writer == nullptr) {
+    writer = new cv::VideoWriter(video_path_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_,
+                                 overlay.size(), true);
+    video_ = writer;
+    video_width_px_ = overlay.cols;
+    video_height_px_ = overlay.rows;
+    if (!writer->isOpened()) warnings_ += "could not open video " + video_path_ + "; ";
+  }
+  if (writer->isOpened()) {
+    // Front and back cameras may differ in size: every video frame has the first one's.
+    const cv::Size size(video_width_px_, video_height_px_);
+    cv::Mat frame = overlay;
+    if (overlay.size() != size) cv::resize(overlay, frame, size);
+    writer->write(frame);
   }
 }
+
+void RunImagery::on_stop(const StopReason& /*reason*/) { finish(); }
 
 std::string RunImagery::finish() {
   if (auto* writer = static_cast<cv::VideoWriter*>(video_)) {
@@ -207,4 +224,4 @@ std::string RunImagery::finish() {
   return warnings_;
 }
 
-}  // namespace cropnav::cli
+}  // namespace cropnav::tools

@@ -3,13 +3,13 @@
 // bottom centre of the image). Used for camera_*.png key frames and `cropnav run --video`.
 #pragma once
 
-#include <opencv2/core.hpp>
 #include <string>
 
 #include "cropnav/core/navigation.hpp"
 #include "cropnav/core/plugin.hpp"
+#include "cropnav/core/run_loop.hpp"
 
-namespace cropnav::cli {
+namespace cropnav::tools {
 
 struct OverlayInput {
   ImageView frame;
@@ -21,38 +21,37 @@ struct OverlayInput {
   double stamp_s = 0.0;
 };
 
-/// A BGR image of the frame with everything drawn on it.
-cv::Mat draw_navigation_overlay(const OverlayInput& input);
+/// A kBgr8 image of the frame with everything drawn on it (empty for an empty frame).
+Image draw_navigation_overlay(const OverlayInput& input);
 
-}  // namespace cropnav::cli
-
-namespace cropnav::cli {
-
-/// Camera pictures of a run: camera_*.png at the key moments (following a row, the row end,
-/// exiting the row, right after the window shift; first occurrence of each) and, optionally,
-/// the whole overlay stream as an MJPEG .avi. Frames are copied only while something is to be
-/// drawn, so a run without pictures pays nothing.
-class RunImagery {
+/// Camera pictures of a run, as a run observer: camera_*.png at the key moments (following a
+/// row, the row end, exiting the row, right after the window shift; first occurrence of each)
+/// and, optionally, the whole overlay stream as an MJPEG .avi. It wants frames only while
+/// something is to be drawn, so a run without pictures pays nothing.
+class RunImagery final : public RunObserver {
  public:
   /// video_path empty: no video. fps: the control rate.
   RunImagery(std::string out_dir, bool key_frames, std::string video_path, double fps);
-  ~RunImagery() { finish(); }
+  ~RunImagery() override { finish(); }
   RunImagery(const RunImagery&) = delete;
   RunImagery& operator=(const RunImagery&) = delete;
   bool active() const { return key_frames_pending_ || !video_path_.empty(); }
 
-  /// From the detection source: the frame just grabbed for `camera` and its detections.
-  void on_frame(CameraId camera, const ImageView& frame, const Detections& detections);
-  /// After the navigation decided this tick.
-  void on_tick(double stamp_s, const NavigationOutput& output, const Navigation& navigation,
-               double window_width_m);
+  bool wants_frames() const override { return active(); }
+  /// Takes the navigation's window width from the scenario.
+  void on_start(const Scenario& scenario, Backend& backend) override;
+  /// The frame just grabbed for `camera` and its detections (copied).
+  void on_frame(CameraId camera, const ImageView& frame, const Detections& detections) override;
+  /// Picks and writes the key frames; appends the tick to the video.
+  void on_tick(const TickView& tick) override;
+  /// Closes the video.
+  void on_stop(const StopReason& reason) override;
   /// Closes the video. Returns warnings ("" when all went well).
   std::string finish();
 
- private:
+  // What one tick's picture is drawn from (public for the drawing helpers in the .cpp).
   struct Captured {
-    cv::Mat frame;  // a deep copy, kRgb8/kBgr8/kGray8 as grabbed
-    PixelFormat format = PixelFormat::kRgb8;
+    Image frame;  // a deep copy, kRgb8/kBgr8/kGray8 as grabbed
     Detections detections;
     bool valid = false;
   };
@@ -62,8 +61,11 @@ class RunImagery {
     Captured captured;
     bool valid = false;
   };
-  cv::Mat draw(Tick& tick);
-  void save(Tick& tick, const std::string& name);
+
+ private:
+  void pick_key_frames(double stamp_s, NavState state);
+  void save(const Tick& tick, const std::string& name);
+  void append_video(const Tick& tick);
 
   std::string out_dir_;
   bool key_frames_pending_;
@@ -74,9 +76,10 @@ class RunImagery {
   NavState previous_state_ = NavState::kEnterRow;
   double follow_since_s_ = -1.0;
   bool saved_follow_ = false, saved_row_end_ = false, saved_exit_ = false, saved_shift_ = false;
+  double window_width_m_ = 0.25;
   void* video_ = nullptr;  // cv::VideoWriter, kept out of this header
-  cv::Size video_size_;
+  int video_width_px_ = 0, video_height_px_ = 0;
   std::string warnings_;
 };
 
-}  // namespace cropnav::cli
+}  // namespace cropnav::tools

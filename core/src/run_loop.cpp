@@ -1,0 +1,325 @@
+// See run_loop.hpp. The loop is a short sequence of named phases: start, then per tick
+// stop request -> time limit -> navigation -> controller -> limiter -> command -> observers ->
+// field check -> step, then stop and evaluate.
+#include "cropnav/core/run_loop.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+
+namespace cropnav {
+
+const char* to_string(StopCode code) {
+  switch (code) {
+    case StopCode::kFieldDone:
+      return "field_done";
+    case StopCode::kNoFurtherRow:
+      return "no_further_row";
+    case StopCode::kRowLost:
+      return "row_lost";
+    case StopCode::kTimeLimit:
+      return "time_limit";
+    case StopCode::kLeftField:
+      return "left_field";
+    case StopCode::kBackendStopped:
+      return "backend_stopped";
+    case StopCode::kInterrupted:
+      return "interrupted";
+    case StopCode::kPluginError:
+      return "plugin_error";
+  }
+  return "unknown";
+}
+
+namespace {
+
+/// Rows' bounding box, for the "robot left the field" check.
+struct FieldBox {
+  double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+  bool valid() const { return x0 <= x1 && y0 <= y1; }
+  double outside_by(double x, double y) const {
+    const double dx = std::max({x0 - x, 0.0, x - x1}), dy = std::max({y0 - y, 0.0, y - y1});
+    return std::hypot(dx, dy);
+  }
+};
+
+FieldBox field_box(const GroundTruth* truth) {
+  FieldBox box;
+  if (!truth) return box;
+  for (const GroundTruthRow& row : truth->rows)
+    for (size_t i = 0; i < row.x_m.size() && i < row.y_m.size(); ++i) {
+      box.x0 = std::min(box.x0, row.x_m[i]);
+      box.x1 = std::max(box.x1, row.x_m[i]);
+      box.y0 = std::min(box.y0, row.y_m[i]);
+      box.y1 = std::max(box.y1, row.y_m[i]);
+    }
+  return box;
+}
+
+void require_plugins(const Scenario& sc) {
+  if (!sc.backend_plugin || !sc.robot_plugin || !sc.detector_plugin || !sc.controller_plugin) {
+    throw ConfigError("run_field: scenario '" + sc.source_file +
+                      "' lacks a plugin (backend, robot, detector and controller are needed)");
+  }
+}
+
+class RunLoop {
+ public:
+  RunLoop(const Scenario& sc, const std::vector<RunObserver*>& observers, const RunControl& control,
+          RunResult& result)
+      : sc_(sc),
+        observers_(observers),
+        control_(control),
+        result_(result),
+        backend_(*sc.backend_plugin),
+        detector_(*sc.detector_plugin),
+        controller_(*sc.controller_plugin),
+        robot_(sc.robot_plugin->describe()),
+        nav_config_(NavigationConfig::from_params(sc.navigation)),
+        nav_(nav_config_, robot_.front_camera, robot_.back_camera),
+        limiter_(CommandLimits::of(robot_, nav_config_.max_curvature_per_m)),
+        dt_s_(1.0 / sc.run.get_double("control_rate_hz")),
+        max_time_s_(sc.run.get_double("max_sim_time_s")),
+        margin_m_(sc.run.get_double("field_margin_m")) {}
+
+  void run() {
+    const auto wall_start = std::chrono::steady_clock::now();
+    try {
+      start();
+      while (tick()) {
+      }
+    } catch (const std::exception& e) {
+      stop(StopCode::kPluginError, std::string("error: ") + e.what());
+    } catch (...) {
+      stop(StopCode::kPluginError, "error: unknown exception");
+    }
+    halt_backend();
+    result_.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    result_.record.events = nav_.events();
+    result_.finished_field = nav_.finished_field();
+    result_.counters.commands_sanitized = limiter_.sanitized_count();
+  }
+
+  /// Tells the observers; true when one of them failed (the stop is then a plugin error).
+  bool notify_stop() {
+    bool failed = false;
+    for (RunObserver* observer : observers_) {
+      try {
+        observer->on_stop(result_.stop);
+      } catch (const std::exception& e) {
+        if (!failed) stop(StopCode::kPluginError, std::string("error: ") + e.what());
+        failed = true;
+      }
+    }
+    return failed;
+  }
+
+ private:
+  void start() {
+    backend_.start(*sc_.robot_plugin, sc_.world,
+                   static_cast<std::uint64_t>(sc_.run.get_int("seed")));
+    const GroundTruth* truth = backend_.ground_truth();
+    result_.record.has_truth = truth != nullptr;
+    field_ = field_box(truth);
+    t0_s_ = backend_.now_s();
+    source_ = [this](CameraId camera, Detections& out) { return detect(camera, out); };
+    for (RunObserver* observer : observers_) observer->on_start(sc_, backend_);
+  }
+
+  bool detect(CameraId camera, Detections& out) {
+    out.clear();
+    ImageView frame;
+    if (!backend_.grab(camera, frame)) return false;
+    DetectOptions options;
+    // The observers that want frames draw the vegetation mask (key frames, video).
+    options.want_mask = std::any_of(observers_.begin(), observers_.end(),
+                                    [](const RunObserver* o) { return o->wants_frames(); });
+    detector_.detect(frame, options, out);
+    if (options.want_mask)
+      for (RunObserver* observer : observers_)
+        if (observer->wants_frames()) observer->on_frame(camera, frame, out);
+    return true;
+  }
+
+  /// One control tick; false when the run stops (result_.stop says why).
+  bool tick() {
+    if (control_.stop && control_.stop->requested())
+      return stop(StopCode::kInterrupted, "interrupted");
+    const double t_s = backend_.now_s();
+    if (t_s - t0_s_ >= max_time_s_) return stop(StopCode::kTimeLimit, "time limit");
+    const NavigationOutput o = nav_.update(t_s, source_);
+    TrajectorySample sample = pose_sample(t_s);
+    sample.state = o.state;
+    sample.camera = o.camera;
+    if (o.state == NavState::kDone) {
+      result_.record.samples.push_back(sample);
+      notify_tick(t_s, o, VelocityCommand{}, true);
+      return stop_from_navigation();
+    }
+    const VelocityCommand command = limiter_.limit(wanted_command(t_s, o), dt_s_);
+    backend_.command(command);
+    sample.v_mps = command.v_mps;
+    sample.omega_radps = command.omega_radps;
+    sample.has_feature = o.has_feature;
+    sample.e_x = o.lateral_error;
+    sample.e_theta_rad = o.feature.theta_rad;
+    sample.crops_in_window = o.crops_in_window;
+    result_.record.samples.push_back(sample);
+    notify_tick(t_s, o, command, false);
+    // After the observers: they draw the window the navigation used this tick.
+    nav_.on_command(command, dt_s_);
+
+    if (field_.valid() && std::isfinite(sample.x_m) &&
+        field_.outside_by(sample.x_m, sample.y_m) > margin_m_) {
+      return stop(StopCode::kLeftField, "robot left the field");
+    }
+    if (!backend_.step(dt_s_))
+      return stop(StopCode::kBackendStopped, "backend stopped: " + backend_.why());
+    return true;
+  }
+
+  TrajectorySample pose_sample(double t_s) const {
+    TrajectorySample sample;
+    sample.t_s = t_s;
+    Pose3 pose;
+    if (backend_.true_pose(pose)) {
+      sample.x_m = pose.x_m;
+      sample.y_m = pose.y_m;
+      sample.yaw_rad = pose.yaw_rad;
+    } else {
+      sample.x_m = sample.y_m = sample.yaw_rad = std::numeric_limits<double>::quiet_NaN();
+    }
+    return sample;
+  }
+
+  /// What the navigation and the controller want, before the limiter.
+  VelocityCommand wanted_command(double t_s, const NavigationOutput& o) {
+    if (o.reset_controller) controller_.reset();
+    if (!o.servo) return VelocityCommand{o.v_ref_mps, o.omega_radps};
+    ControlInput in;
+    in.feature = o.feature;
+    in.camera = o.camera;
+    in.camera_setup = nav_.assumed_camera(o.camera);
+    // The speed the robot will actually have this tick (it may still be braking).
+    in.v_ref_mps = limiter_.reachable_speed(o.v_ref_mps, dt_s_);
+    in.max_yaw_rate_radps = robot_.max_yaw_rate_radps;
+    in.stamp_s = t_s;
+    const ControlOutput out = controller_.compute(in);
+    if (out.valid) return out.command;
+    // No valid control: keep the speed, stop turning (the limiter ramps ω down).
+    ++result_.counters.ticks_without_control;
+    return VelocityCommand{in.v_ref_mps, 0.0};
+  }
+
+  void notify_tick(double t_s, const NavigationOutput& o, const VelocityCommand& command,
+                   bool done) {
+    ++result_.counters.ticks;
+    TickView view;
+    view.t_s = t_s;
+    view.t_since_start_s = t_s - t0_s_;
+    view.output = &o;
+    view.navigation = &nav_;
+    view.command = command;
+    view.sample = &result_.record.samples.back();
+    view.backend = &backend_;
+    view.done = done;
+    for (RunObserver* observer : observers_) observer->on_tick(view);
+  }
+
+  bool stop_from_navigation() {
+    switch (nav_.done_cause()) {
+      case Navigation::DoneCause::kFieldDone:
+        return stop(StopCode::kFieldDone, "field done");
+      case Navigation::DoneCause::kRowLost:
+        return stop(StopCode::kRowLost, nav_.done_reason());
+      case Navigation::DoneCause::kNoRowFound:
+      case Navigation::DoneCause::kNotDone:
+        break;
+    }
+    return stop(StopCode::kNoFurtherRow, nav_.done_reason());
+  }
+
+  bool stop(StopCode code, std::string message) {
+    result_.stop = StopReason{code, std::move(message)};
+    return false;
+  }
+
+  /// Zero velocity and backend.stop(), whatever happened before; a backend that throws here
+  /// turns the stop into a plugin error unless one is already recorded.
+  void halt_backend() {
+    try {
+      backend_.command(VelocityCommand{0.0, 0.0});
+    } catch (const std::exception& e) {
+      if (result_.stop.code != StopCode::kPluginError)
+        stop(StopCode::kPluginError, std::string("error: ") + e.what());
+    }
+    try {
+      backend_.stop();
+    } catch (const std::exception& e) {
+      if (result_.stop.code != StopCode::kPluginError)
+        stop(StopCode::kPluginError, std::string("error: ") + e.what());
+    }
+  }
+
+  const Scenario& sc_;
+  const std::vector<RunObserver*>& observers_;
+  const RunControl& control_;
+  RunResult& result_;
+  Backend& backend_;
+  Detector& detector_;
+  Controller& controller_;
+  const RobotDescription robot_;
+  const NavigationConfig nav_config_;
+  Navigation nav_;
+  CommandLimiter limiter_;
+  const double dt_s_, max_time_s_, margin_m_;
+  FieldBox field_;
+  double t0_s_ = 0.0;
+  DetectionSource source_;
+};
+
+/// Ground-truth metrics, completion and the stop reason as metrics.json carries them.
+void evaluate(const Backend& backend, RunResult& result) {
+  const GroundTruth* truth = backend.ground_truth();
+  const RunRecord& record = result.record;
+  RunMetrics m = truth ? evaluate_run(*truth, record) : RunMetrics{};
+  if (!truth && !record.samples.empty())
+    m.sim_time_s = record.samples.back().t_s - record.samples.front().t_s;
+  m.wall_time_s = result.wall_time_s;
+  m.real_time_factor = result.wall_time_s > 0.0 ? m.sim_time_s / result.wall_time_s : 0.0;
+  const bool finished = result.finished_field && result.stop.code == StopCode::kFieldDone;
+  m.completed = finished && (!truth || m.rows_visited == m.rows_total);
+  if (finished && !m.completed) {
+    result.stop = StopReason{StopCode::kNoFurtherRow,
+                             "field done but " + std::to_string(m.rows_total - m.rows_visited) +
+                                 " of " + std::to_string(m.rows_total) + " rows not visited"};
+  }
+  m.stop_reason = result.stop.message;
+  m.stop_code = to_string(result.stop.code);
+  m.commands_sanitized = result.counters.commands_sanitized;
+  m.ticks_without_control = result.counters.ticks_without_control;
+  result.metrics = m;
+}
+
+}  // namespace
+
+RunResult run_field(const Scenario& scenario, const std::vector<RunObserver*>& observers,
+                    const RunControl& control) {
+  require_plugins(scenario);
+  RunResult result;
+  RunLoop loop(scenario, observers, control, result);
+  loop.run();
+  evaluate(*scenario.backend_plugin, result);
+  if (loop.notify_stop()) {
+    // An observer failed while closing (a full disk): the metrics carry that stop.
+    result.metrics.stop_reason = result.stop.message;
+    result.metrics.stop_code = to_string(result.stop.code);
+    result.metrics.completed = false;
+  }
+  return result;
+}
+
+}  // namespace cropnav
