@@ -59,6 +59,9 @@ foreach(module ${CROPNAV_MODULES})
     add_subdirectory(${module})
   endif()
 endforeach()
+# The `cropnav` executable comes after the modules: it links what they built, and no module
+# touches its target.
+add_subdirectory(core/cli)
 
 if(CROPNAV_BUILD_TESTS)
   enable_testing()

@@ -16,12 +16,5 @@ install(TARGETS cropnav_core LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 add_subdirectory(tools)
-
-# The `cropnav` command-line program. Each command lives in its own file under cli/ and
-# registers itself, so modules add commands without touching a central list.
-file(GLOB CROPNAV_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(cropnav ${CROPNAV_CLI_SOURCES})
-target_include_directories(cropnav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(cropnav PRIVATE cropnav::core cropnav::tools Boost::program_options Boost::filesystem
-  yaml-cpp ${OpenCV_LIBS} Threads::Threads)
-install(TARGETS cropnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The `cropnav` executable (cli/) is declared by the top level after the modules, so it can
+# link what they built.

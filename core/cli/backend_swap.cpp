@@ -3,64 +3,124 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <filesystem>
-#include <fstream>
-#include <iostream>
-
-#include "command.hpp"
-#include "cropnav/core/host.hpp"
-
-namespace fs = std::filesystem;
+#include <algorithm>
 
 namespace cropnav::cli {
 namespace {
-bool targets_backend_or_world(const std::string& set) {
-  return set.rfind("backend.", 0) == 0 || set.rfind("world.", 0) == 0;
+
+constexpr const char* kParamsPrefix = "backend.params.";
+
+bool starts_with(const std::string& text, const std::string& prefix) {
+  return text.rfind(prefix, 0) == 0;
 }
+
+// Emits values with dotted names as nested maps, strings quoted (as load_scenario writes them).
+void emit_params(YAML::Emitter& out, const ParamSpecs& specs, const ParamSet& values,
+                 const std::string& prefix) {
+  out << YAML::BeginMap;
+  std::vector<std::string> groups_done;
+  for (const ParamSpec& spec : specs) {
+    if (!prefix.empty() && !starts_with(spec.name, prefix + ".")) continue;
+    const std::string rest = prefix.empty() ? spec.name : spec.name.substr(prefix.size() + 1);
+    const auto dot = rest.find('.');
+    if (dot == std::string::npos) {
+      if (!values.has(spec.name)) continue;
+      const ParamValue& value = values.values().at(spec.name);
+      out << YAML::Key << rest << YAML::Value;
+      if (std::holds_alternative<std::string>(value)) {
+        out << YAML::DoubleQuoted << std::get<std::string>(value);
+      } else {
+        out << to_string(value);
+      }
+      continue;
+    }
+    const std::string group = rest.substr(0, dot);
+    if (std::find(groups_done.begin(), groups_done.end(), group) != groups_done.end()) continue;
+    groups_done.push_back(group);
+    out << YAML::Key << group << YAML::Value;
+    emit_params(out, specs, values, prefix.empty() ? group : prefix + "." + group);
+  }
+  out << YAML::EndMap;
+}
+
+// The effective configuration with `backend` replaced and, unless keep_world, `world` emptied.
+std::string rewrite_effective_yaml(const std::string& effective_yaml, const PluginSection& backend,
+                                   const ParamSpecs& specs, bool keep_world) {
+  const YAML::Node root = YAML::Load(effective_yaml);
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  for (const auto& entry : root) {
+    const std::string key = entry.first.as<std::string>();
+    out << YAML::Key << key << YAML::Value;
+    if (key == "world" && !keep_world) {
+      out << YAML::Flow << YAML::BeginMap << YAML::EndMap;
+    } else if (key == "backend") {
+      out << YAML::BeginMap << YAML::Key << "plugin" << YAML::Value << backend.plugin;
+      if (!backend.library.empty()) out << YAML::Key << "library" << YAML::Value << backend.library;
+      out << YAML::Key << "params" << YAML::Value;
+      emit_params(out, specs, backend.params, "");
+      out << YAML::EndMap;
+    } else {
+      out << entry.second;
+    }
+  }
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
 }  // namespace
 
-std::string scenario_for_backend(const std::string& scenario_path,
-                                 const std::vector<std::string>& sets, const std::string& backend,
-                                 const std::string& out_dir, const std::string& file_name,
-                                 const std::string& command, std::vector<std::string>& run_sets) {
-  const PluginHost host;
-  std::vector<std::string> plugin_sets, backend_sets;
-  for (const std::string& set : sets) {
-    (targets_backend_or_world(set) ? backend_sets : plugin_sets).push_back(set);
+SplitOverrides split_backend_overrides(const std::vector<Override>& overrides) {
+  SplitOverrides split;
+  for (const Override& o : overrides) {
+    const bool backend = starts_with(o.key_path, "backend.") || starts_with(o.key_path, "world.") ||
+                         o.key_path == "backend" || o.key_path == "world";
+    (backend ? split.backend : split.scenario).push_back(o);
   }
-  // Validates everything but the backend parts, which belong to the other backend.
-  const Scenario original = load_scenario(scenario_path, parse_overrides(plugin_sets), host);
-  if (original.backend.plugin == backend) {
-    run_sets = sets;
-    return scenario_path;
-  }
-  YAML::Node root = YAML::Load(original.effective_yaml);
-  root.remove("world");
-  YAML::Node section;
-  section["plugin"] = backend;
-  root["backend"] = section;
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) throw std::runtime_error("cannot create --out folder '" + out_dir + "': " + ec.message());
-  const fs::path derived = fs::path(out_dir) / file_name;
-  std::ofstream out(derived);
-  out << "# " << scenario_path << " with backend " << original.backend.plugin << " replaced by "
-      << backend << " (written by cropnav " << command << ")\n"
-      << YAML::Dump(root) << "\n";
-  if (!out) throw std::runtime_error("cannot write '" + derived.string() + "'");
-  std::cerr << "cropnav " << command << ": " << scenario_path << " uses backend '"
-            << original.backend.plugin << "': running the same robot, detector, controller and "
-            << "navigation on backend " << backend << " (" << derived.string() << ")\n";
-  run_sets = backend_sets;
-  return derived.string();
+  return split;
 }
 
-int call_run_command(const std::vector<std::string>& args, const std::string& command) {
-  for (const CommandInfo& info : command_registry()) {
-    if (info.name == "run") return info.run(args);
+Scenario on_backend(const Scenario& scenario, const std::string& backend,
+                    const std::vector<Override>& backend_overrides, const PluginHost& host) {
+  const bool same = scenario.backend.plugin == backend;
+  if (same && backend_overrides.empty()) return scenario;
+  Scenario out = scenario;
+  out.backend.plugin = backend;
+  out.backend.library = same ? scenario.backend.library : std::string();
+  // A fresh object: a plugin is configured once, and the scenario's one may be another kind.
+  out.backend_plugin = host.create_backend(backend, out.backend.library);
+  const ParamSpecs specs = out.backend_plugin->parameters();
+
+  std::vector<Override> params;
+  for (const Override& o : backend_overrides) {
+    const std::string key = starts_with(o.key_path, kParamsPrefix)
+                                ? o.key_path.substr(std::string(kParamsPrefix).size())
+                                : std::string();
+    if (key.empty()) {
+      throw ConfigError("--set " + o.key_path + "=" + o.value + ": running on backend " + backend +
+                        ", only " + kParamsPrefix + "KEY=VALUE can be set here" +
+                        (same ? "" : " (the scenario's world and backend are not used)"));
+    }
+    params.push_back(Override{key, o.value});
   }
-  std::cerr << "cropnav " << command << ": error: this cropnav has no `run` command\n";
-  return kExitRuntime;
+  const ParamSet given = params_from_overrides(specs, params, "--set backend.params");
+  out.backend.params = same ? scenario.backend.params : defaults_of(specs);
+  for (const Override& o : params) {
+    // A scalar key, or a map given for a group of dotted keys.
+    for (const auto& [name, value] : given.values()) {
+      if (name == o.key_path || starts_with(name, o.key_path + "."))
+        out.backend.params.set(name, value);
+    }
+  }
+  try {
+    out.backend_plugin->configure(out.backend.params);
+  } catch (const std::exception& e) {
+    throw ConfigError("backend.params: plugin '" + backend +
+                      "' refused its configuration: " + e.what());
+  }
+  if (!same) out.world = params_from_overrides(out.backend_plugin->world_parameters(), {}, "world");
+  out.effective_yaml = rewrite_effective_yaml(scenario.effective_yaml, out.backend, specs, same);
+  return out;
 }
 
 }  // namespace cropnav::cli

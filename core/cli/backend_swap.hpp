@@ -5,21 +5,25 @@
 #include <string>
 #include <vector>
 
+#include "cropnav/core/config.hpp"
+#include "cropnav/core/host.hpp"
+
 namespace cropnav::cli {
 
-/// Returns the scenario file to run with backend `backend`: `scenario_path` itself when its
-/// backend already is `backend`, otherwise `out_dir`/`file_name`, its effective configuration
-/// with the `world` section dropped and `backend: {plugin: BACKEND}`.
-/// `sets` are the user's --set overrides: those for the other keys are validated against the
-/// original scenario; `run_sets` receives the ones to pass to `cropnav run` (all of them, or
-/// only backend.* when the scenario was rewritten, since they belong to the new backend).
-/// Throws ConfigError / PluginError like load_scenario.
-std::string scenario_for_backend(const std::string& scenario_path,
-                                 const std::vector<std::string>& sets, const std::string& backend,
-                                 const std::string& out_dir, const std::string& file_name,
-                                 const std::string& command, std::vector<std::string>& run_sets);
+/// `--set` overrides split by whom they address: backend.* and world.* belong to the backend a
+/// scenario runs on, the rest to the scenario itself.
+struct SplitOverrides {
+  std::vector<Override> scenario, backend;
+};
+SplitOverrides split_backend_overrides(const std::vector<Override>& overrides);
 
-/// Calls the registered `run` command with `args`; its exit code.
-int call_run_command(const std::vector<std::string>& args, const std::string& command);
+/// `scenario` on backend `backend`: the same robot, detector, controller, navigation and run
+/// settings (the plugin objects are shared), a fresh `backend` plugin from `host` and no world.
+/// Its parameters are the scenario's own when it already uses `backend`, else the plugin's
+/// defaults; `backend_overrides` (backend.params.KEY=VALUE only) apply on top and are checked
+/// against the plugin's declaration. effective_yaml is rewritten to match (reloadable as a
+/// scenario, saved as config.yaml next to the results). Throws ConfigError naming the key.
+Scenario on_backend(const Scenario& scenario, const std::string& backend,
+                    const std::vector<Override>& backend_overrides, const PluginHost& host);
 
 }  // namespace cropnav::cli

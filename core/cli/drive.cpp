@@ -1,15 +1,18 @@
 // `cropnav drive SCENARIO [--out DIR] [--set KEY=VALUE]... [--quiet]`: the navigation on a real
-// robot through the `ros1` backend. It is `cropnav run` with backend.plugin = ros1: the same
-// control loop, progress line, event log and outputs, without ground-truth metrics.
+// robot through the `ros1` backend: run_field() with the same progress line, event log and
+// outputs as `cropnav run`, without ground-truth metrics. SIGINT/SIGTERM stop the robot and
+// the run (exit 130/143) with every output written.
 //
 // A scenario whose backend is not ros1 (a simulated scenario, or the config.yaml a recorded run
-// left behind) is driven with the same robot, detector, controller and navigation: its
-// effective configuration is written to DIR/drive_scenario.yaml with the `world` section
-// dropped and `backend: {plugin: ros1}`. `--set backend.*` then applies to the ros1 backend.
+// left behind) is driven with the same robot, detector, controller and navigation on the ros1
+// backend with its defaults (on_backend(), backend_swap.hpp); `--set backend.params.*` then
+// applies to the ros1 backend. DIR/config.yaml is the configuration that was driven.
 #include <filesystem>
+#include <iostream>
 
 #include "backend_swap.hpp"
 #include "command.hpp"
+#include "field_run.hpp"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -17,38 +20,39 @@ namespace fs = std::filesystem;
 namespace cropnav::cli {
 namespace {
 
-int drive_command(const std::vector<std::string>& args) {
+int drive_scenario(const ScenarioOptions& args) {
+  const PluginHost host;
+  const SplitOverrides overrides = split_backend_overrides(args.overrides());
+  // Everything but the backend parts, which belong to the ros1 backend, checked on the original.
+  const Scenario original = load_scenario(args.scenario_path, overrides.scenario, host);
+  const Scenario sc = on_backend(original, "ros1", overrides.backend, host);
+  if (original.backend.plugin != sc.backend.plugin) {
+    std::cerr << "cropnav drive: " << args.scenario_path << " uses backend '"
+              << original.backend.plugin << "': running the same robot, detector, controller and "
+              << "navigation on backend ros1\n";
+  }
+  FieldRunOptions options;
+  options.command = "drive";
+  options.scenario_label = args.scenario_path;
+  options.out_dir =
+      args.out_dir.empty()
+          ? (fs::path("out") / (fs::path(args.scenario_path).stem().string() + "_drive")).string()
+          : args.out_dir;
+  options.quiet = args.quiet;
+  return run_field_with_outputs(sc, options).exit_code();
+}
+
+int drive_command(const std::vector<std::string>& argv) {
+  ScenarioOptions args;
   po::options_description options("options");
-  std::string scenario_path, out_dir;
-  std::vector<std::string> sets;
-  bool quiet = false;
-  options.add_options()                                                                         //
-      ("scenario", po::value(&scenario_path)->required(), "scenario YAML")                      //
-      ("out", po::value(&out_dir), "output folder (default: out/<scenario name>_drive)")        //
-      ("set", po::value(&sets)->composing(), "override a key: --set a.b.c=value (repeatable)")  //
-      ("quiet", po::bool_switch(&quiet), "no progress line and no summary table");
   po::positional_options_description positional;
-  positional.add("scenario", 1);
+  args.declare(options, positional, "scenario YAML",
+               "output folder (default: out/<scenario name>_drive)", true);
   po::variables_map vm;
   int exit_code = kExitOk;
   const std::string usage = "cropnav drive SCENARIO [--out DIR] [--set KEY=VALUE]... [--quiet]";
-  if (!parse_command_line(args, options, positional, usage, vm, exit_code)) return exit_code;
-
-  std::vector<std::string> run_args;
-  const int prepared = run_guarded("drive", [&]() -> int {
-    if (out_dir.empty()) {
-      out_dir = (fs::path("out") / (fs::path(scenario_path).stem().string() + "_drive")).string();
-    }
-    std::vector<std::string> run_sets;
-    run_args.push_back(scenario_for_backend(scenario_path, sets, "ros1", out_dir,
-                                            "drive_scenario.yaml", "drive", run_sets));
-    run_args.insert(run_args.end(), {"--out", out_dir});
-    for (const std::string& set : run_sets) run_args.insert(run_args.end(), {"--set", set});
-    if (quiet) run_args.push_back("--quiet");
-    return kExitOk;
-  });
-  if (prepared != kExitOk) return prepared;
-  return call_run_command(run_args, "drive");
+  if (!parse_command_line(argv, options, positional, usage, vm, exit_code)) return exit_code;
+  return run_guarded("drive", [&]() -> int { return drive_scenario(args); });
 }
 
 }  // namespace

@@ -3,25 +3,14 @@
 // metrics.json, trajectory.csv, the effective config.yaml, events.log and the pictures into
 // DIR; exit 0 when the field was completed. SIGINT/SIGTERM stop the run at the next tick: the
 // outputs are written as usual and the exit code is 130/143.
-#include <signal.h>
-
-#include <atomic>
 #include <cstdlib>
 #include <filesystem>
-#include <iomanip>
-#include <iostream>
 #include <memory>
-#include <sstream>
 
-#include "bag_recorder.hpp"
+#include "bag_support.hpp"
 #include "command.hpp"
-#include "cropnav/core/evaluator.hpp"
 #include "cropnav/core/host.hpp"
-#include "cropnav/core/run_loop.hpp"
-#include "cropnav/core/trajectory.hpp"
-#include "cropnav/tools/nav_overlay.hpp"
-#include "cropnav/tools/progress_line.hpp"
-#include "run_plots.hpp"
+#include "field_run.hpp"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -54,58 +43,6 @@ std::string find_default_scenario() {
                     " was not found (looked in:" + tried + "; set CROPNAV_WORLDS_DIR)");
 }
 
-// The stop token of the run in progress, for the signal handler.
-std::atomic<StopToken*> g_stop_token{nullptr};
-
-extern "C" void request_stop(int signal_number) {
-  if (StopToken* token = g_stop_token.load()) token->request(signal_number);
-}
-
-/// SIGINT and SIGTERM stop the run at the next tick while this lives. A second signal of the
-/// same kind kills the process as usual (SA_RESETHAND), for a run stuck in a plugin.
-class StopOnSignals {
- public:
-  explicit StopOnSignals(StopToken& token) {
-    g_stop_token.store(&token);
-    struct sigaction action {};
-    action.sa_handler = request_stop;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &action, &previous_int_);
-    sigaction(SIGTERM, &action, &previous_term_);
-  }
-  ~StopOnSignals() {
-    sigaction(SIGINT, &previous_int_, nullptr);
-    sigaction(SIGTERM, &previous_term_, nullptr);
-    g_stop_token.store(nullptr);
-  }
-  StopOnSignals(const StopOnSignals&) = delete;
-  StopOnSignals& operator=(const StopOnSignals&) = delete;
-
- private:
-  struct sigaction previous_int_ {};
-  struct sigaction previous_term_ {};
-};
-
-/// `--record`: the bag recorder fed by the run loop.
-class RecorderObserver final : public RunObserver {
- public:
-  explicit RecorderObserver(BagRecorder& recorder) : recorder_(recorder) {}
-  bool wants_frames() const override { return true; }
-  void on_frame(CameraId camera, const ImageView& frame, const Detections&) override {
-    recorder_.on_frame(camera, frame);
-  }
-  void on_tick(const TickView& tick) override {
-    if (tick.done) return;  // nothing was commanded on the last tick
-    recorder_.end_tick(tick.t_s, *tick.backend, tick.command, *tick.output,
-                       tick.navigation->events());
-  }
-  void on_stop(const StopReason&) override { recorder_.close(); }
-
- private:
-  BagRecorder& recorder_;
-};
-
 struct RunArgs {
   ScenarioOptions common;
   long long seed = -1;
@@ -113,50 +50,6 @@ struct RunArgs {
   std::string video_path, record_path;
   bool seed_given = false;
 };
-
-void print_summary(const RunMetrics& m, bool has_truth, std::ostream& out) {
-  auto row = [&](const char* name, const std::string& value, const char* unit) {
-    out << "  " << std::left << std::setw(22) << name << std::right << std::setw(14) << value << " "
-        << unit << "\n";
-  };
-  auto num = [](double v, int digits) {
-    std::ostringstream s;
-    s << std::fixed << std::setprecision(digits) << v;
-    return s.str();
-  };
-  out << "cropnav run: " << (m.completed ? "COMPLETED" : "NOT COMPLETED") << " (" << m.stop_reason
-      << ")\n";
-  if (has_truth) {
-    row("rows visited", std::to_string(m.rows_visited) + "/" + std::to_string(m.rows_total), "");
-    row("visited", num(m.visited_pct, 1), "%");
-    row("mean distance", num(m.mean_dist_cm, 2), "cm");
-    row("std distance", num(m.std_dist_cm, 2), "cm");
-    row("missed crops per row", num(m.missed_crops_per_row, 2), "");
-    row("maneuvering space", num(m.maneuver_space_m, 2), "m");
-    row("path length", num(m.path_length_m, 1), "m");
-  }
-  row("simulated time", num(m.sim_time_s, 1), "s");
-  row("wall time", num(m.wall_time_s, 1), "s");
-  row("real-time factor", num(m.real_time_factor, 2), "x");
-}
-
-/// metrics.json, trajectory.csv and events.log of a finished run.
-void write_run_outputs(const std::string& out_dir, const std::string& scenario_path,
-                       const Scenario& sc, const RunResult& result) {
-  const fs::path dir(out_dir);
-  write_output_file((dir / "metrics.json").string(),
-                    [&](std::ostream& out) { out << metrics_to_json(result.metrics); });
-  write_output_file((dir / "trajectory.csv").string(),
-                    [&](std::ostream& out) { write_trajectory_csv(result.record, out); });
-  write_output_file((dir / "events.log").string(), [&](std::ostream& out) {
-    out << "# " << scenario_path << " seed " << sc.run.get_int("seed") << "\n";
-    write_event_log(result.record, out);
-    const auto& samples = result.record.samples;
-    const double t_end = samples.empty() ? 0.0 : samples.back().t_s;
-    out << std::fixed << std::setprecision(2) << "t=" << t_end << "s stop: " << result.stop.message
-        << "\n";
-  });
-}
 
 /// The scenario with --set and --seed applied.
 Scenario load_run_scenario(RunArgs& args, const PluginHost& host) {
@@ -170,62 +63,27 @@ Scenario load_run_scenario(RunArgs& args, const PluginHost& host) {
   return load_scenario(args.common.scenario_path, overrides, host);
 }
 
-int exit_code_of(const RunResult& result, const StopToken& token) {
-  if (result.stop.code == StopCode::kInterrupted && token.signal_number() > 0)
-    return 128 + token.signal_number();
-  return result.metrics.completed ? kExitOk : kExitRuntime;
-}
-
 int run_scenario(RunArgs& args) {
   const PluginHost host;
   const Scenario sc = load_run_scenario(args, host);
-  std::string& out_dir = args.common.out_dir;
-  if (out_dir.empty())
-    out_dir = (fs::path("out") / fs::path(args.common.scenario_path).stem()).string();
-  create_output_folder(out_dir);
-  write_output_file((fs::path(out_dir) / "config.yaml").string(),
-                    [&](std::ostream& out) { out << sc.effective_yaml; });
-
-  std::unique_ptr<BagRecorder> recorder;
-  std::unique_ptr<RecorderObserver> recording;
+  FieldRunOptions options;
+  options.command = "run";
+  options.scenario_label = args.common.scenario_path;
+  options.out_dir = args.common.out_dir.empty()
+                        ? (fs::path("out") / fs::path(args.common.scenario_path).stem()).string()
+                        : args.common.out_dir;
+  options.quiet = args.common.quiet;
+  options.pictures = !args.no_pictures;
+  options.video_path = args.video_path;
+  if (!options.video_path.empty() && fs::path(options.video_path).is_relative() &&
+      !fs::path(options.video_path).has_parent_path())
+    options.video_path = (fs::path(options.out_dir) / options.video_path).string();  // into DIR
+  std::unique_ptr<RunObserver> recorder;
   if (!args.record_path.empty()) {
-    if (!bag_support_available())
-      throw ConfigError("--record " + args.record_path + ": this cropnav was built without ROS 1");
-    recorder = std::make_unique<BagRecorder>(args.record_path, sc);
-    recording = std::make_unique<RecorderObserver>(*recorder);
+    recorder = open_bag_recorder(args.record_path, sc);
+    options.observers.push_back(recorder.get());
   }
-  std::string video = args.video_path;
-  if (!video.empty() && fs::path(video).is_relative() && !fs::path(video).has_parent_path())
-    video = (fs::path(out_dir) / video).string();  // a bare name goes into DIR
-  tools::RunImagery imagery(out_dir, !args.no_pictures, video,
-                            sc.run.get_double("control_rate_hz"));
-  tools::ProgressLine progress(std::cerr, "cropnav run",
-                               !args.common.quiet && tools::ProgressLine::enabled_for_stderr());
-  std::vector<RunObserver*> observers{&imagery, &progress};
-  if (recording) observers.push_back(recording.get());
-
-  StopToken token;
-  RunResult result;
-  {
-    const StopOnSignals signals(token);
-    RunControl control;
-    control.stop = &token;
-    result = run_field(sc, observers, control);
-    write_run_outputs(out_dir, args.common.scenario_path, sc, result);
-  }
-  std::string picture_warnings = imagery.finish();
-  if (!args.no_pictures) {
-    std::string warning;
-    if (!write_run_plots(out_dir, result.record, sc.backend_plugin->ground_truth(),
-                         EvaluatorOptions{}.cover_radius_m, warning))
-      picture_warnings += warning;
-  }
-  if (!picture_warnings.empty()) std::cerr << "cropnav run: warning: " << picture_warnings << "\n";
-  if (!args.common.quiet) {
-    print_summary(result.metrics, result.record.has_truth, std::cout);
-    std::cout << "  results in " << out_dir << "\n";
-  }
-  return exit_code_of(result, token);
+  return run_field_with_outputs(sc, options).exit_code();
 }
 
 int run_command(const std::vector<std::string>& argv) {

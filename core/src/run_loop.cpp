@@ -119,6 +119,8 @@ class RunLoop {
 
  private:
   void start() {
+    // A hardware backend may wait inside grab() or step(): it polls the host's stop request.
+    backend_.set_stop_token(control_.stop);
     backend_.start(*sc_.robot_plugin, sc_.world,
                    static_cast<std::uint64_t>(sc_.run.get_int("seed")));
     const GroundTruth* truth = backend_.ground_truth();

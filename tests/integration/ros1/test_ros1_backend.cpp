@@ -1,10 +1,12 @@
 // The ros1 backend over a real rosmaster on loopback: `cropnav drive` against the test peer
 // (tests/integration/ros1/ros1_peer.cpp), which publishes images and records the Twists.
-// Safety: watchdog on image loss, e-stop, zero Twist on SIGINT, master loss reported.
+// Safety: watchdog on image loss, e-stop, zero Twist on SIGINT/SIGTERM (the host's signal,
+// also while an e-stop holds the loop), master loss reported.
 // Errors: a wrong encoding, a missing topic and a missing master end the run with a message
 // naming the problem.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -137,11 +139,46 @@ TEST_CASE("ros1 drive: watchdog, e-stop and SIGINT each give a zero Twist, motio
   CHECK(moving_before_sigint);
   REQUIRE_FALSE(log.twists.empty());
   CHECK_FALSE(moving(log.twists.back()));
-  CHECK(drive.exit_code() == 1);  // interrupted: not completed
+  // The host took the signal (roscpp installed no handler of its own): exit 130 with every
+  // output written.
+  CHECK(drive.exit_code() == 130);
   std::ifstream events(dir + "/out/events.log");
   std::stringstream text;
   text << events.rdbuf();
-  CHECK_THAT(text.str(), Catch::Contains("interrupted by SIGINT"));
+  CHECK_THAT(text.str(), Catch::Contains("stop: interrupted"));
+  std::ifstream metrics(dir + "/out/metrics.json");
+  std::stringstream json;
+  json << metrics.rdbuf();
+  CHECK_THAT(json.str(), Catch::Contains("\"stop_code\": \"interrupted\"") &&
+                             Catch::Contains("\"completed\": false"));
+  CHECK(std::filesystem::exists(dir + "/out/trajectory.csv"));
+}
+
+TEST_CASE("ros1 drive: SIGTERM while the e-stop holds the robot ends the run promptly",
+          "[ros1][integration]") {
+  const std::string dir = scratch_dir("ros1_sigterm_estop");
+  RosMaster master(dir);
+  // The e-stop engages 1 s after the first moving Twist and stays engaged: the loop waits in
+  // grab() for its release, and only the host's stop request gets it out.
+  Child peer({CROPNAV_ROS1_PEER, "--log", dir + "/peer.csv", "--estop-start", "1.0",
+              "--estop-length", "60", "--end", "30", "--max-wait", "25"},
+             master.env(), dir + "/peer.log");
+  Child drive(drive_args(dir + "/out"), with_plugins(master.env()), dir + "/drive.log");
+  REQUIRE(wait_for_line(dir + "/peer.csv", "event,estop_on", 30.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  drive.signal(SIGTERM);
+  REQUIRE(drive.wait(3.0));
+  INFO(drive.output());
+  CHECK(drive.exit_code() == 143);
+  std::ifstream events(dir + "/out/events.log");
+  std::stringstream text;
+  text << events.rdbuf();
+  CHECK_THAT(text.str(), Catch::Contains("stop: interrupted"));
+  peer.signal(SIGTERM);
+  peer.wait(5.0);
+  const PeerLog log = read_peer_log(dir + "/peer.csv");
+  REQUIRE_FALSE(log.twists.empty());
+  CHECK_FALSE(moving(log.twists.back()));
 }
 
 TEST_CASE("ros1 drive: an unsupported image encoding is refused with a clear error",

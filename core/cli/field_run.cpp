@@ -1,0 +1,149 @@
+// See field_run.hpp.
+#include "field_run.hpp"
+
+#include <signal.h>
+
+#include <atomic>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "command.hpp"
+#include "cropnav/core/evaluator.hpp"
+#include "cropnav/core/trajectory.hpp"
+#include "cropnav/tools/nav_overlay.hpp"
+#include "cropnav/tools/progress_line.hpp"
+#include "run_plots.hpp"
+
+namespace fs = std::filesystem;
+
+namespace cropnav::cli {
+namespace {
+
+// The stop token of the run in progress, for the signal handler.
+std::atomic<StopToken*> g_stop_token{nullptr};
+
+extern "C" void request_stop(int signal_number) {
+  if (StopToken* token = g_stop_token.load()) token->request(signal_number);
+}
+
+/// SIGINT and SIGTERM stop the run at the next tick while this lives. A second signal of the
+/// same kind kills the process as usual (SA_RESETHAND), for a run stuck in a plugin.
+class StopOnSignals {
+ public:
+  explicit StopOnSignals(StopToken& token) {
+    g_stop_token.store(&token);
+    struct sigaction action {};
+    action.sa_handler = request_stop;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &action, &previous_int_);
+    sigaction(SIGTERM, &action, &previous_term_);
+  }
+  ~StopOnSignals() {
+    sigaction(SIGINT, &previous_int_, nullptr);
+    sigaction(SIGTERM, &previous_term_, nullptr);
+    g_stop_token.store(nullptr);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+
+ private:
+  struct sigaction previous_int_ {};
+  struct sigaction previous_term_ {};
+};
+
+void print_summary(const std::string& command, const RunMetrics& m, bool has_truth,
+                   std::ostream& out) {
+  auto row = [&](const char* name, const std::string& value, const char* unit) {
+    out << "  " << std::left << std::setw(22) << name << std::right << std::setw(14) << value << " "
+        << unit << "\n";
+  };
+  auto num = [](double v, int digits) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(digits) << v;
+    return s.str();
+  };
+  out << "cropnav " << command << ": " << (m.completed ? "COMPLETED" : "NOT COMPLETED") << " ("
+      << m.stop_reason << ")\n";
+  if (has_truth) {
+    row("rows visited", std::to_string(m.rows_visited) + "/" + std::to_string(m.rows_total), "");
+    row("visited", num(m.visited_pct, 1), "%");
+    row("mean distance", num(m.mean_dist_cm, 2), "cm");
+    row("std distance", num(m.std_dist_cm, 2), "cm");
+    row("missed crops per row", num(m.missed_crops_per_row, 2), "");
+    row("maneuvering space", num(m.maneuver_space_m, 2), "m");
+    row("path length", num(m.path_length_m, 1), "m");
+  }
+  row("simulated time", num(m.sim_time_s, 1), "s");
+  row("wall time", num(m.wall_time_s, 1), "s");
+  row("real-time factor", num(m.real_time_factor, 2), "x");
+}
+
+/// metrics.json, trajectory.csv and events.log of a finished run.
+void write_run_outputs(const std::string& out_dir, const std::string& scenario_label,
+                       const Scenario& sc, const RunResult& result) {
+  const fs::path dir(out_dir);
+  write_output_file((dir / "metrics.json").string(),
+                    [&](std::ostream& out) { out << metrics_to_json(result.metrics); });
+  write_output_file((dir / "trajectory.csv").string(),
+                    [&](std::ostream& out) { write_trajectory_csv(result.record, out); });
+  write_output_file((dir / "events.log").string(), [&](std::ostream& out) {
+    out << "# " << scenario_label << " seed " << sc.run.get_int("seed") << "\n";
+    write_event_log(result.record, out);
+    const auto& samples = result.record.samples;
+    const double t_end = samples.empty() ? 0.0 : samples.back().t_s;
+    out << std::fixed << std::setprecision(2) << "t=" << t_end << "s stop: " << result.stop.message
+        << "\n";
+  });
+}
+
+}  // namespace
+
+int FieldRun::exit_code() const {
+  if (result.stop.code == StopCode::kInterrupted && signal_number > 0) return 128 + signal_number;
+  return result.metrics.completed ? kExitOk : kExitRuntime;
+}
+
+FieldRun run_field_with_outputs(const Scenario& sc, const FieldRunOptions& options) {
+  const std::string& out_dir = options.out_dir;
+  create_output_folder(out_dir);
+  write_output_file((fs::path(out_dir) / "config.yaml").string(),
+                    [&](std::ostream& out) { out << sc.effective_yaml; });
+
+  tools::RunImagery imagery(out_dir, options.pictures, options.video_path,
+                            sc.run.get_double("control_rate_hz"));
+  tools::ProgressLine progress(std::cerr, "cropnav " + options.command,
+                               !options.quiet && tools::ProgressLine::enabled_for_stderr());
+  std::vector<RunObserver*> observers{&imagery, &progress};
+  observers.insert(observers.end(), options.observers.begin(), options.observers.end());
+
+  StopToken token;
+  FieldRun run;
+  {
+    const StopOnSignals signals(token);
+    RunControl control;
+    control.stop = &token;
+    run.result = run_field(sc, observers, control);
+    write_run_outputs(out_dir, options.scenario_label, sc, run.result);
+  }
+  run.signal_number = token.signal_number();
+  std::string picture_warnings = imagery.finish();
+  if (options.pictures) {
+    std::string warning;
+    if (!write_run_plots(out_dir, run.result.record, sc.backend_plugin->ground_truth(),
+                         EvaluatorOptions{}.cover_radius_m, warning))
+      picture_warnings += warning;
+  }
+  if (!picture_warnings.empty()) {
+    std::cerr << "cropnav " << options.command << ": warning: " << picture_warnings << "\n";
+  }
+  if (!options.quiet) {
+    print_summary(options.command, run.result.metrics, run.result.record.has_truth, std::cout);
+    std::cout << "  results in " << out_dir << "\n";
+  }
+  return run;
+}
+
+}  // namespace cropnav::cli
