@@ -102,6 +102,16 @@ Scenario on_backend(const Scenario& scenario, const std::string& backend,
                         (same ? "" : " (the scenario's world and backend are not used)"));
     }
     params.push_back(Override{key, o.value});
+    // Checked one by one, so the error names the key as the user wrote it.
+    try {
+      params_from_overrides(specs, {params.back()}, o.key_path);
+    } catch (const ConfigError& e) {
+      const std::string as_checked = "--set " + key + "=" + o.value + ": ";
+      std::string what = e.what();
+      if (starts_with(what, as_checked)) what = what.substr(as_checked.size());
+      if (starts_with(what, key + ":")) what = o.key_path + what.substr(key.size());
+      throw ConfigError("--set " + o.key_path + "=" + o.value + ": " + what);
+    }
   }
   const ParamSet given = params_from_overrides(specs, params, "--set backend.params");
   out.backend.params = same ? scenario.backend.params : defaults_of(specs);
