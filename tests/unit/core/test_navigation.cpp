@@ -1,5 +1,6 @@
 // The navigation scheme driven by scripted detections, and by a kinematic robot on a small
-// synthetic field (no rendering): states, camera swaps, window shifts, hysteresis.
+// synthetic field (no rendering) through the real run loop: states, camera swaps, window
+// shifts, hysteresis.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -15,6 +16,8 @@
 #include "cropnav/core/evaluator.hpp"
 #include "cropnav/core/host.hpp"
 #include "cropnav/core/navigation.hpp"
+#include "cropnav/core/run_loop.hpp"
+#include "kinematic_field.hpp"
 
 using namespace cropnav;
 
@@ -22,12 +25,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-CameraSetup camera(bool back) {
-  CameraSetup c;
-  c.intrinsics = CameraIntrinsics::from_hfov(640, 480, 70.0 * kDeg);
-  c.mount = CameraMount{back ? -0.4 : 0.4, 0.0, 0.7, 75.0 * kDeg, back};
-  return c;
-}
+CameraSetup camera(bool back) { return test::kinematic_camera(back); }
 
 NavigationConfig test_config() {
   NavigationConfig c = NavigationConfig::from_params(defaults_of(navigation_parameters()));
@@ -226,20 +224,10 @@ TEST_CASE("navigation: feature of an image line", "[navigation]") {
 
 TEST_CASE("navigation: kinematic robot covers a small field row by row", "[navigation]") {
   // Three straight 5 m rows 0.5 m apart at y = 0, 0.5, 1.0; the robot starts before row 0.
-  GroundTruth truth;
-  for (int r = 0; r < 3; ++r) {
-    GroundTruthRow row;
-    row.x_m = {0.0, 5.0};
-    row.y_m = {0.5 * r, 0.5 * r};
-    truth.rows.push_back(row);
-    for (double x = 0.0; x <= 5.0 + 1e-9; x += 0.15) truth.plants.push_back({x, 0.5 * r, 0.03, r});
-  }
-  const CameraSetup front = camera(false), back = camera(true);
-  NavigationConfig config = test_config();
-  config.enter_max_distance_m = 2.0;
-  Navigation nav(config, front, back);
+  // The real run loop (with the robot's limits) and the real `ibvs` plugin drive it.
+  auto world = test::KinematicWorld::rows(3, 5.0, 0.5);
   PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
-  auto controller = host.create_controller("ibvs");
+  std::shared_ptr<Controller> controller = host.create_controller("ibvs");
   ParamSet controller_params = defaults_of(controller->parameters());
   // Tuning aid: CROPNAV_TEST_CONTROLLER="gain=2 angle_weight=0.2" overrides controller values.
   if (const char* env = std::getenv("CROPNAV_TEST_CONTROLLER")) {
@@ -252,58 +240,30 @@ TEST_CASE("navigation: kinematic robot covers a small field row by row", "[navig
     }
   }
   controller->configure(controller_params);
+  Scenario sc = test::kinematic_scenario(world, controller);
+  sc.navigation.set("enter_max_distance_m", 2.0);
+  sc.run.set("max_sim_time_s", 200.0);
 
-  double x = -0.6, y = 0.03, yaw = 3.0 * kDeg;
-  const double dt = 0.05;
-  RunRecord record;
-  record.has_truth = true;
-  for (int tick = 0; tick < 4000 && nav.state() != NavState::kDone; ++tick) {
-    const DetectionSource source = [&](CameraId id, Detections& out) {
-      out.clear();
-      const CameraSetup& cam = id == CameraId::kFront ? front : back;
-      for (const GroundTruthPlant& p : truth.plants) {
-        const double px = p.x_m - x, py = p.y_m - y;
-        const Vec3 q{std::cos(yaw) * px + std::sin(yaw) * py,
-                     -std::sin(yaw) * px + std::cos(yaw) * py, 0.0};
-        double u, v;
-        if (project_robot_point(cam, q, u, v) && u >= 0 && u <= 639 && v >= 0 && v <= 479)
-          out.plants.push_back({u, v, 40.0});
-      }
-      return true;
-    };
-    const NavigationOutput o = nav.update(tick * dt, source);
-    if (o.reset_controller) controller->reset();
-    VelocityCommand cmd{o.v_ref_mps, o.omega_radps};
-    if (o.servo) {
-      ControlInput in;
-      in.feature = o.feature;
-      in.camera = o.camera;
-      in.camera_setup = nav.assumed_camera(o.camera);
-      in.v_ref_mps = o.v_ref_mps;
-      in.max_yaw_rate_radps = 2.0;
-      in.stamp_s = tick * dt;
-      cmd = controller->compute(in).command;
-    }
-    record.samples.push_back({tick * dt, x, y, yaw, cmd.v_mps, cmd.omega_radps, o.state, o.camera,
-                              o.has_feature, o.lateral_error, o.feature.theta_rad,
-                              o.crops_in_window});
-    nav.on_command(cmd, dt);
-    x += cmd.v_mps * std::cos(yaw) * dt;
-    y += cmd.v_mps * std::sin(yaw) * dt;
-    yaw += cmd.omega_radps * dt;
-  }
-  record.events = nav.events();
+  const RunResult result = run_field(sc, {}, RunControl{});
   if (std::getenv("CROPNAV_TEST_DUMP")) {
     std::ofstream dump(std::getenv("CROPNAV_TEST_DUMP"));
-    write_trajectory_csv(record, dump);
+    write_trajectory_csv(result.record, dump);
   }
   std::string log;
-  for (const auto& e : nav.events()) log += format_event(e) + "\n";
+  int rows_followed = 0;
+  for (const auto& e : result.record.events) {
+    log += format_event(e) + "\n";
+    if (e.from == NavState::kFollowRow && e.to == NavState::kExitRow) ++rows_followed;
+  }
   INFO(log);
-  REQUIRE(nav.state() == NavState::kDone);
-  CHECK(nav.finished_field());
-  CHECK(nav.rows_followed() == 3);
-  const RunMetrics m = evaluate_run(truth, record);
+  INFO(result.stop.message);
+  REQUIRE(result.record.samples.back().state == NavState::kDone);
+  CHECK(result.stop.code == StopCode::kFieldDone);
+  CHECK(result.finished_field);
+  CHECK(result.metrics.completed);
+  CHECK(rows_followed == 3);
+  CHECK(result.counters.ticks_without_control == 0);
+  const RunMetrics& m = result.metrics;
   INFO("missed per row " << m.rows[0].missed << " " << m.rows[1].missed << " " << m.rows[2].missed
                          << ", mean distance " << m.mean_dist_cm << " cm");
   CHECK(m.rows_visited == 3);
