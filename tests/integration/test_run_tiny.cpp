@@ -1,11 +1,19 @@
 // End to end: `cropnav run` on the tiny field in the real simulator (Bullet + EGL rendering,
-// `exg` detector, `ibvs` controller). Low resolution keeps it fast on two cores.
+// `exg` detector, `ibvs` controller), also interrupted by SIGINT/SIGTERM. Low resolution keeps
+// it fast on two cores.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace fs = std::filesystem;
 
@@ -81,4 +89,76 @@ TEST_CASE("cropnav run: a bad override is a usage error naming the key", "[integ
   const fs::path out = fs::path(CROPNAV_BINARY_DIR) / "tests" / "out-run-bad";
   CHECK(run(kTiny + " --set navigation.no_such_key=1", out) == 2);
   CHECK(slurp(out.string() + ".log").find("no_such_key") != std::string::npos);
+}
+
+namespace {
+
+/// Starts `cropnav run` on a long tiny field, waits until the run is under way (its first key
+/// frame is written a few seconds of simulated time into the first row), sends `signal_number`
+/// and returns the exit code (-1 when the run did not start or did not end in time).
+int run_and_signal(const fs::path& out, int signal_number) {
+  fs::remove_all(out);
+  fs::create_directories(out.parent_path());
+  const std::string log = out.string() + ".log";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::setenv("CROPNAV_PLUGIN_PATH", CROPNAV_PLUGIN_DIR, 1);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+    }
+    ::execl(CROPNAV_BIN, CROPNAV_BIN, "run", kTiny.c_str(), "--out", out.c_str(), "--quiet",
+            "--set", "world.field.row_length_m=40", "--set",
+            "robot.params.front_camera.width_px=320", "--set",
+            "robot.params.front_camera.height_px=240", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  if (pid < 0) return -1;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(out / "camera_1_follow_row.png") &&
+         std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return -1;  // ended before the signal
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ::kill(pid, signal_number);
+  int status = 0;
+  if (::waitpid(pid, &status, 0) != pid) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+void check_interrupted_outputs(const fs::path& out) {
+  INFO(slurp(out.string() + ".log"));
+  const std::string metrics = slurp(out / "metrics.json");
+  INFO(metrics);
+  CHECK(metrics.find("\"completed\": false") != std::string::npos);
+  CHECK(metrics.find("\"stop_reason\": \"interrupted\"") != std::string::npos);
+  CHECK(metrics.find("\"stop_code\": \"interrupted\"") != std::string::npos);
+  CHECK(metrics.find("\"rows_total\": 3") != std::string::npos);
+  // The trajectory up to the signal: the header and more than the 3 s of the first key frame.
+  std::istringstream csv(slurp(out / "trajectory.csv"));
+  std::string line;
+  int lines = 0;
+  while (std::getline(csv, line)) ++lines;
+  CHECK(lines > 60);
+  const std::string events = slurp(out / "events.log");
+  INFO(events);
+  CHECK(events.find("enter_row -> follow_row") != std::string::npos);
+  CHECK(events.find("s stop: interrupted\n") != std::string::npos);
+}
+
+}  // namespace
+
+TEST_CASE("cropnav run: SIGINT stops the run, writes every output and exits 130", "[integration]") {
+  const fs::path out = fs::path(CROPNAV_BINARY_DIR) / "tests" / "out-run-sigint";
+  CHECK(run_and_signal(out, SIGINT) == 130);
+  check_interrupted_outputs(out);
+}
+
+TEST_CASE("cropnav run: SIGTERM stops the run, writes every output and exits 143",
+          "[integration]") {
+  const fs::path out = fs::path(CROPNAV_BINARY_DIR) / "tests" / "out-run-sigterm";
+  CHECK(run_and_signal(out, SIGTERM) == 143);
+  check_interrupted_outputs(out);
 }
