@@ -1,7 +1,8 @@
 # Controller plugin tests: the ibvs law against finite differences, and both controllers in a
 # kinematic closed loop (no rendering).
 cropnav_add_test(test_ibvs_interaction SOURCES test_ibvs_interaction.cpp LIBS cropnav_ibvs_law)
-cropnav_add_test(test_controller_closed_loop SOURCES test_controller_closed_loop.cpp)
+cropnav_add_test(test_controller_closed_loop SOURCES test_controller_closed_loop.cpp
+  LIBS cropnav_ibvs_law)
 add_dependencies(test_controller_closed_loop cropnav_controller_ibvs cropnav_controller_pd)
 
 # plugins/ros1 (issue 7): its own folder, added when present.

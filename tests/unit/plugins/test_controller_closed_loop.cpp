@@ -12,6 +12,7 @@
 #include "cropnav/core/host.hpp"
 #include "cropnav/core/navigation.hpp"
 #include "cropnav/core/row_fit.hpp"
+#include "cropnav/ibvs/servo_law.hpp"
 
 using namespace cropnav;
 
@@ -163,4 +164,45 @@ TEST_CASE("controllers say when they have no valid control", "[controller]") {
     CHECK(next.valid);
     CHECK(std::isfinite(next.command.omega_radps));
   }
+}
+
+TEST_CASE("ibvs reports the singular point of its column law as no valid control",
+          "[controller][ibvs]") {
+  // With P on the left border and the column controller servoing Y alone (the default), dY/dω
+  // changes sign along the border near the bottom-left corner: there no yaw rate moves the
+  // feature. Bisect for that point, then ask the law and the plugin.
+  const CameraSetup cam = husky_like_camera(false);
+  const CameraIntrinsics& K = cam.intrinsics;
+  auto feature_at = [&](double y) {
+    RowFeature s;
+    s.border = RowFeature::Border::kLeft;
+    s.x = (0.0 - K.cx_px) / K.fx_px;
+    s.y = y;
+    s.theta_rad = 0.6;
+    return s;
+  };
+  auto j_omega = [&](double y) {
+    return ibvs::servo(feature_at(y), cam.mount, K, 0.5, 3.0, 3.0, 0.2, 0.0).J_omega(0);
+  };
+  double lo = 0.3, hi = bottom_row_y(K);
+  REQUIRE((j_omega(lo) > 0.0) != (j_omega(hi) > 0.0));
+  for (int i = 0; i < 80; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    ((j_omega(mid) > 0.0) == (j_omega(lo) > 0.0) ? lo : hi) = mid;
+  }
+  const RowFeature singular = feature_at(lo);
+  REQUIRE(ibvs::servo(singular, cam.mount, K, 0.5, 3.0, 3.0, 0.2, 0.0).singular);
+
+  auto controller = make_controller("ibvs");
+  ControlInput in;
+  in.feature = singular;
+  in.camera_setup = cam;
+  in.v_ref_mps = 0.5;
+  in.max_yaw_rate_radps = 1.0;
+  const ControlOutput control = controller->compute(in);
+  CHECK_FALSE(control.valid);
+  CHECK(control.reason.find("singular") != std::string::npos);
+  // A little further up the border the law is regular again.
+  in.feature = feature_at(lo - 0.05);
+  CHECK(controller->compute(in).valid);
 }
