@@ -1,5 +1,6 @@
 #include "command.hpp"
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -69,6 +70,35 @@ void write_output_file(const std::string& path, const std::function<void(std::os
   write(out);
   out.close();
   if (!out) throw std::runtime_error("cannot write '" + path + "'");
+}
+
+namespace {
+// The stop token of the run in progress, for the signal handler.
+std::atomic<StopToken*> g_stop_token{nullptr};
+
+extern "C" void request_stop(int signal_number) {
+  if (StopToken* token = g_stop_token.load()) token->request(signal_number);
+}
+}  // namespace
+
+StopOnSignals::StopOnSignals(StopToken& token) {
+  g_stop_token.store(&token);
+  struct sigaction action {};
+  action.sa_handler = request_stop;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;  // the second signal takes the default action
+  sigaction(SIGINT, &action, &previous_sigint_);
+  sigaction(SIGTERM, &action, &previous_sigterm_);
+}
+
+StopOnSignals::~StopOnSignals() {
+  sigaction(SIGINT, &previous_sigint_, nullptr);
+  sigaction(SIGTERM, &previous_sigterm_, nullptr);
+  g_stop_token.store(nullptr);
+}
+
+int exit_code_for_interrupt(const StopToken& token) {
+  return token.signal_number() > 0 ? 128 + token.signal_number() : kExitRuntime;
 }
 
 int run_guarded(const std::string& command, const std::function<int()>& body) {

@@ -2,12 +2,15 @@
 // registers itself with CROPNAV_COMMAND; main.cpp dispatches on the first argument.
 #pragma once
 
+#include <signal.h>
+
 #include <boost/program_options.hpp>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include "cropnav/core/config.hpp"
+#include "cropnav/core/run_loop.hpp"
 
 namespace cropnav::cli {
 
@@ -73,6 +76,25 @@ void create_output_folder(const std::string& dir);
 /// Writes one output file through `write` and checks the stream after closing it, so a full
 /// disk is an error naming the file rather than a truncated file.
 void write_output_file(const std::string& path, const std::function<void(std::ostream&)>& write);
+
+/// While it lives, SIGINT and SIGTERM request a stop on `token` (the run loop stops at the
+/// next tick and the command writes its outputs); a second signal of the same kind kills the
+/// process as usual, for a run stuck inside a plugin. One at a time.
+class StopOnSignals {
+ public:
+  explicit StopOnSignals(StopToken& token);
+  ~StopOnSignals();
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+
+ private:
+  struct sigaction previous_sigint_ {};
+  struct sigaction previous_sigterm_ {};
+};
+
+/// The exit code of a run stopped by a signal: 128 + the signal (130 SIGINT, 143 SIGTERM);
+/// kExitRuntime for a stop requested without one.
+int exit_code_for_interrupt(const StopToken& token);
 
 /// Runs body, turning ConfigError into exit 2 and PluginError / other exceptions into exit 1,
 /// each with a one-line "cropnav COMMAND: error: ..." on stderr.

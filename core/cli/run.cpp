@@ -3,9 +3,6 @@
 // metrics.json, trajectory.csv, the effective config.yaml, events.log and the pictures into
 // DIR; exit 0 when the field was completed. SIGINT/SIGTERM stop the run at the next tick: the
 // outputs are written as usual and the exit code is 130/143.
-#include <signal.h>
-
-#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 #include <iomanip>
@@ -53,39 +50,6 @@ std::string find_default_scenario() {
   throw ConfigError(std::string("no SCENARIO given and the default scenario ") + kDefaultScenario +
                     " was not found (looked in:" + tried + "; set CROPNAV_WORLDS_DIR)");
 }
-
-// The stop token of the run in progress, for the signal handler.
-std::atomic<StopToken*> g_stop_token{nullptr};
-
-extern "C" void request_stop(int signal_number) {
-  if (StopToken* token = g_stop_token.load()) token->request(signal_number);
-}
-
-/// SIGINT and SIGTERM stop the run at the next tick while this lives. A second signal of the
-/// same kind kills the process as usual (SA_RESETHAND), for a run stuck in a plugin.
-class StopOnSignals {
- public:
-  explicit StopOnSignals(StopToken& token) {
-    g_stop_token.store(&token);
-    struct sigaction action {};
-    action.sa_handler = request_stop;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &action, &previous_int_);
-    sigaction(SIGTERM, &action, &previous_term_);
-  }
-  ~StopOnSignals() {
-    sigaction(SIGINT, &previous_int_, nullptr);
-    sigaction(SIGTERM, &previous_term_, nullptr);
-    g_stop_token.store(nullptr);
-  }
-  StopOnSignals(const StopOnSignals&) = delete;
-  StopOnSignals& operator=(const StopOnSignals&) = delete;
-
- private:
-  struct sigaction previous_int_ {};
-  struct sigaction previous_term_ {};
-};
 
 /// `--record`: the bag recorder fed by the run loop.
 class RecorderObserver final : public RunObserver {
@@ -171,8 +135,7 @@ Scenario load_run_scenario(RunArgs& args, const PluginHost& host) {
 }
 
 int exit_code_of(const RunResult& result, const StopToken& token) {
-  if (result.stop.code == StopCode::kInterrupted && token.signal_number() > 0)
-    return 128 + token.signal_number();
+  if (result.stop.code == StopCode::kInterrupted) return exit_code_for_interrupt(token);
   return result.metrics.completed ? kExitOk : kExitRuntime;
 }
 
