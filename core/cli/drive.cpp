@@ -39,7 +39,7 @@ int drive_scenario(const ScenarioOptions& args) {
           ? (fs::path("out") / (fs::path(args.scenario_path).stem().string() + "_drive")).string()
           : args.out_dir;
   options.quiet = args.quiet;
-  return run_field_with_outputs(sc, options).exit_code();
+  return run_field_with_outputs(sc, options).exit_code;
 }
 
 int drive_command(const std::vector<std::string>& argv) {

@@ -1,9 +1,6 @@
 // See field_run.hpp.
 #include "field_run.hpp"
 
-#include <signal.h>
-
-#include <atomic>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -20,39 +17,6 @@ namespace fs = std::filesystem;
 
 namespace cropnav::cli {
 namespace {
-
-// The stop token of the run in progress, for the signal handler.
-std::atomic<StopToken*> g_stop_token{nullptr};
-
-extern "C" void request_stop(int signal_number) {
-  if (StopToken* token = g_stop_token.load()) token->request(signal_number);
-}
-
-/// SIGINT and SIGTERM stop the run at the next tick while this lives. A second signal of the
-/// same kind kills the process as usual (SA_RESETHAND), for a run stuck in a plugin.
-class StopOnSignals {
- public:
-  explicit StopOnSignals(StopToken& token) {
-    g_stop_token.store(&token);
-    struct sigaction action {};
-    action.sa_handler = request_stop;
-    sigemptyset(&action.sa_mask);
-    action.sa_flags = SA_RESETHAND;
-    sigaction(SIGINT, &action, &previous_int_);
-    sigaction(SIGTERM, &action, &previous_term_);
-  }
-  ~StopOnSignals() {
-    sigaction(SIGINT, &previous_int_, nullptr);
-    sigaction(SIGTERM, &previous_term_, nullptr);
-    g_stop_token.store(nullptr);
-  }
-  StopOnSignals(const StopOnSignals&) = delete;
-  StopOnSignals& operator=(const StopOnSignals&) = delete;
-
- private:
-  struct sigaction previous_int_ {};
-  struct sigaction previous_term_ {};
-};
 
 void print_summary(const std::string& command, const RunMetrics& m, bool has_truth,
                    std::ostream& out) {
@@ -101,11 +65,6 @@ void write_run_outputs(const std::string& out_dir, const std::string& scenario_l
 
 }  // namespace
 
-int FieldRun::exit_code() const {
-  if (result.stop.code == StopCode::kInterrupted && signal_number > 0) return 128 + signal_number;
-  return result.metrics.completed ? kExitOk : kExitRuntime;
-}
-
 FieldRun run_field_with_outputs(const Scenario& sc, const FieldRunOptions& options) {
   const std::string& out_dir = options.out_dir;
   create_output_folder(out_dir);
@@ -128,7 +87,9 @@ FieldRun run_field_with_outputs(const Scenario& sc, const FieldRunOptions& optio
     run.result = run_field(sc, observers, control);
     write_run_outputs(out_dir, options.scenario_label, sc, run.result);
   }
-  run.signal_number = token.signal_number();
+  run.exit_code = run.result.stop.code == StopCode::kInterrupted ? exit_code_for_interrupt(token)
+                  : run.result.metrics.completed                 ? kExitOk
+                                                                 : kExitRuntime;
   std::string picture_warnings = imagery.finish();
   if (options.pictures) {
     std::string warning;

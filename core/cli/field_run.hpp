@@ -23,10 +23,9 @@ struct FieldRunOptions {
 
 struct FieldRun {
   RunResult result;
-  int signal_number = 0;  // the signal that stopped the run; 0: none
   /// 128 + the signal for a run a signal stopped (130 SIGINT, 143 SIGTERM), else 0 when the
   /// field was completed, else 1.
-  int exit_code() const;
+  int exit_code = 0;
 };
 
 /// Writes DIR/config.yaml, runs the field with SIGINT/SIGTERM stopping it at the next tick

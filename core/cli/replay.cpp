@@ -87,7 +87,7 @@ int replay_bag(ReplayArgs& args) {
   options.out_dir = out_dir;
   options.quiet = args.common.quiet;
   const FieldRun run = run_field_with_outputs(sc, options);
-  if (run.result.stop.code == StopCode::kInterrupted) return run.exit_code();
+  if (run.result.stop.code == StopCode::kInterrupted) return run.exit_code;
 
   const ros1::CommandComparison cmp = ros1::compare_commands(
       ros1::read_recorded_commands(args.bag_path, summary), run.result.record);

@@ -83,7 +83,7 @@ int run_scenario(RunArgs& args) {
     recorder = open_bag_recorder(args.record_path, sc);
     options.observers.push_back(recorder.get());
   }
-  return run_field_with_outputs(sc, options).exit_code();
+  return run_field_with_outputs(sc, options).exit_code;
 }
 
 int run_command(const std::vector<std::string>& argv) {
