@@ -1,4 +1,4 @@
-# ROS 1 integration tests (issue 7): a real rosmaster on a free loopback port per test, the
+# ROS 1 integration tests: a real rosmaster on a free loopback port per test, the
 # test peer node below, and `cropnav drive` / `run --record` / `replay` as child processes.
 # Only added when plugins/ros1 found ROS (CROPNAV_HAVE_ROS1) and rosmaster is installed.
 find_program(CROPNAV_ROSMASTER rosmaster)
@@ -9,12 +9,13 @@ endif()
 
 # The robot's side of the tests: publishes images, records Twists (C++17: ROS messages).
 add_executable(cropnav_ros1_peer ros1_peer.cpp)
-target_link_libraries(cropnav_ros1_peer PRIVATE cropnav_ros1_deps)
+target_link_libraries(cropnav_ros1_peer PRIVATE cropnav_ros1_deps cropnav_ros1_record)
 set_target_properties(cropnav_ros1_peer PROPERTIES CXX_STANDARD 17
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 add_executable(cropnav_ros1_integration_tests test_ros1_backend.cpp test_ros1_bag.cpp)
-target_link_libraries(cropnav_ros1_integration_tests PRIVATE cropnav_test_main cropnav::core)
+target_link_libraries(cropnav_ros1_integration_tests PRIVATE cropnav_test_main cropnav::core
+                      cropnav_ros1_record)
 target_compile_definitions(cropnav_ros1_integration_tests PRIVATE
   CROPNAV_ROS1_PEER="$<TARGET_FILE:cropnav_ros1_peer>")
 set_target_properties(cropnav_ros1_integration_tests PROPERTIES

@@ -6,7 +6,8 @@
 //   event,<name>,<t_s>                      motion, image_stop, image_resume, estop_on, ...
 // With --listen it publishes nothing: it logs the Twists and the images others publish on the
 // front topic, with times since its own start:
-//   frame,<t_s>,<header stamp - 1e9 s>      (bags of `cropnav run --record` are stamped 1e9 + t)
+//   frame,<t_s>,<header stamp - kBagEpochS>  (bags of `cropnav run --record` are stamped
+//                                            kBagEpochS + t, cropnav/ros1/bag_io.hpp)
 //   twist,<t_s>,<v_mps>,<omega_radps>
 #include <geometry_msgs/Twist.h>
 #include <ros/ros.h>
@@ -19,11 +20,13 @@
 #include <mutex>
 #include <string>
 
+#include "cropnav/ros1/bag_io.hpp"
+
 namespace {
 
 struct Options {
   std::string log_path;
-  std::string front_topic = "/front/image_raw";
+  std::string front_topic = cropnav::ros1::topic::kFrontImage;
   std::string back_topic;  // empty: no back camera
   std::string encoding = "bgr8";
   int width = 160, height = 120;
@@ -123,7 +126,7 @@ int main(int argc, char** argv) {
   };
 
   ros::Subscriber twist_sub = nh.subscribe<geometry_msgs::Twist>(
-      "/cmd_vel", 100, [&](const geometry_msgs::TwistConstPtr& m) {
+      cropnav::ros1::topic::kCmdVel, 100, [&](const geometry_msgs::TwistConstPtr& m) {
         std::lock_guard<std::mutex> lock(log_mutex);
         if (motion_at_s < 0.0 && (m->linear.x != 0.0 || m->angular.z != 0.0)) {
           motion_at_s = since_start();
@@ -136,11 +139,12 @@ int main(int argc, char** argv) {
     ros::Subscriber frames = nh.subscribe<sensor_msgs::Image>(
         o.front_topic, 100, [&](const sensor_msgs::ImageConstPtr& m) {
           std::lock_guard<std::mutex> lock(log_mutex);
-          std::fprintf(log, "frame,%.4f,%.6f\n", since_start(), m->header.stamp.toSec() - 1e9);
+          std::fprintf(log, "frame,%.4f,%.6f\n", since_start(),
+                       m->header.stamp.toSec() - cropnav::ros1::kBagEpochS);
           std::fflush(log);
         });
     ros::Subscriber twists = nh.subscribe<geometry_msgs::Twist>(
-        "/cmd_vel", 100, [&](const geometry_msgs::TwistConstPtr& m) {
+        cropnav::ros1::topic::kCmdVel, 100, [&](const geometry_msgs::TwistConstPtr& m) {
           std::lock_guard<std::mutex> lock(log_mutex);
           std::fprintf(log, "twist,%.4f,%.5f,%.5f\n", since_start(), m->linear.x, m->angular.z);
           std::fflush(log);
@@ -156,7 +160,8 @@ int main(int argc, char** argv) {
   ros::Publisher front = nh.advertise<sensor_msgs::Image>(o.front_topic, 2);
   ros::Publisher back;
   if (!o.back_topic.empty()) back = nh.advertise<sensor_msgs::Image>(o.back_topic, 2);
-  ros::Publisher estop = nh.advertise<std_msgs::Bool>("/estop", 10, /*latch=*/true);
+  ros::Publisher estop =
+      nh.advertise<std_msgs::Bool>(cropnav::ros1::topic::kEstop, 10, /*latch=*/true);
   ros::AsyncSpinner spinner(1);
   spinner.start();
 

@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "cropnav/ros1/bag_io.hpp"
 #include "ros_test_support.hpp"
 
 namespace cropnav::test {
@@ -78,9 +79,9 @@ TEST_CASE("run --record writes cameras, commands, ground truth, state and scenar
   const std::size_t ticks = read_commands(dir + "/sim/trajectory.csv").size();
   CHECK(ticks >= 60);
   const std::string count = "\\s+" + std::to_string(ticks) + " msgs";
-  for (const char* topic :
-       {"/front/image_raw", "/back/image_raw", "/front/camera_info", "/back/camera_info",
-        "/cropnav/cmd_vel", "/ground_truth/odom", "/cropnav/state"}) {
+  using namespace ros1::topic;
+  for (const char* topic : {kFrontImage, kBackImage, kFrontCameraInfo, kBackCameraInfo,
+                            kRecordedCmdVel, kGroundTruthOdom, kState}) {
     CHECK_THAT(text, Catch::Matches("[\\s\\S]*" + std::string(topic) + count + "[\\s\\S]*"));
   }
   CHECK_THAT(text, Catch::Matches("[\\s\\S]*/cropnav/scenario\\s+1 msg[\\s\\S]*"));
