@@ -121,6 +121,7 @@ class RunLoop {
   void start() {
     backend_.start(*sc_.robot_plugin, sc_.world,
                    static_cast<std::uint64_t>(sc_.run.get_int("seed")));
+    started_ = true;
     const GroundTruth* truth = backend_.ground_truth();
     result_.record.has_truth = truth != nullptr;
     field_ = field_box(truth);
@@ -247,11 +248,12 @@ class RunLoop {
     return false;
   }
 
-  /// Zero velocity and backend.stop(), whatever happened before; a backend that throws here
+  /// Zero velocity (once started) and backend.stop(), whatever happened before (stop() after a
+  /// failed start() releases what it got); a backend that throws here
   /// turns the stop into a plugin error unless one is already recorded.
   void halt_backend() {
     try {
-      backend_.command(VelocityCommand{0.0, 0.0});
+      if (started_) backend_.command(VelocityCommand{0.0, 0.0});
     } catch (const std::exception& e) {
       if (result_.stop.code != StopCode::kPluginError)
         stop(StopCode::kPluginError, std::string("error: ") + e.what());
@@ -277,6 +279,7 @@ class RunLoop {
   CommandLimiter limiter_;
   const double dt_s_, max_time_s_, margin_m_;
   FieldBox field_;
+  bool started_ = false;
   double t0_s_ = 0.0;
   DetectionSource source_;
 };

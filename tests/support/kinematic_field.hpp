@@ -37,7 +37,8 @@ struct KinematicWorld {
   CameraId last_grab = CameraId::kFront;
   VelocityCommand command;  // the last one the backend got
   int commands_received = 0;
-  int stops = 0;                                                  // backend.stop() calls
+  int stops = 0;            // backend.stop() calls
+  std::string start_error;  // start() throws this when not empty
   double stop_after_s = std::numeric_limits<double>::infinity();  // step() fails from then on
   /// Called by step() before it integrates (tests use it to raise a stop request, say).
   std::function<void(double t_s)> on_step;
@@ -86,6 +87,7 @@ class KinematicBackend final : public Backend {
   ParamSpecs parameters() const override { return {}; }
   void configure(const ParamSet&) override {}
   void start(const Robot&, const ParamSet&, std::uint64_t) override {
+    if (!world_->start_error.empty()) throw std::runtime_error(world_->start_error);
     world_->pose = world_->start;
     world_->t_s = 0.0;
   }

@@ -236,6 +236,18 @@ TEST_CASE("run loop: no row in sight is 'no further row' with the navigation's r
   CHECK_FALSE(r.metrics.completed);
 }
 
+TEST_CASE("run loop: a backend that cannot start is a plugin error; nothing is commanded",
+          "[run_loop]") {
+  auto world = KinematicWorld::rows(3, 5.0, 0.5);
+  world->start_error = "no GPU";
+  const RunResult r = run(world, proportional());
+  CHECK(r.stop.code == StopCode::kPluginError);
+  CHECK(r.metrics.stop_reason == "error: no GPU");
+  CHECK(r.record.samples.empty());
+  CHECK(world->commands_received == 0);
+  CHECK(world->stops == 1);
+}
+
 TEST_CASE("run loop: a scenario without plugins is a configuration error", "[run_loop]") {
   Scenario sc;
   CHECK_THROWS_AS(run_field(sc, {}, RunControl{}), ConfigError);
