@@ -267,12 +267,8 @@ class Ros1Backend final : public Backend {
     const auto master_deadline =
         SteadyClock::now() + std::chrono::duration<double>(master_timeout_s_);
     while (!ros::master::check()) {
-      if (stop_requested()) {
-        throw std::runtime_error(
-            "ros1 backend: stopped by the host while waiting for the ROS "
-            "master at " +
-            ros::master::getURI());
-      }
+      // Stopped by the host before anything started: the loop ends the run as interrupted.
+      if (stop_requested()) return;
       if (SteadyClock::now() > master_deadline) {
         std::ostringstream why;
         why << "ros1 backend: no ROS master at " << ros::master::getURI() << " after "
@@ -324,12 +320,7 @@ class Ros1Backend final : public Backend {
         if (!fatal_.empty()) throw std::runtime_error("ros1 backend: " + fatal_);
         if (cameras_[0].latest) break;
       }
-      if (stop_requested()) {
-        throw std::runtime_error(
-            "ros1 backend: stopped by the host while waiting for the first "
-            "image on " +
-            cameras_[0].topic);
-      }
+      if (stop_requested()) return;  // the loop ends the run as interrupted
       if (SteadyClock::now() > deadline) {
         throw std::runtime_error("ros1 backend: no image on " + cameras_[0].topic + " within " +
                                  format_s(startup_timeout_s_) + " (" +

@@ -181,6 +181,24 @@ TEST_CASE("ros1 drive: SIGTERM while the e-stop holds the robot ends the run pro
   CHECK_FALSE(moving(log.twists.back()));
 }
 
+TEST_CASE("ros1 drive: SIGINT while waiting for the first image ends the run as interrupted",
+          "[ros1][integration]") {
+  const std::string dir = scratch_dir("ros1_sigint_startup");
+  RosMaster master(dir);  // no peer: nobody publishes images
+  Child drive(drive_args(dir + "/out", {"backend.params.startup_timeout_s=60"}),
+              with_plugins(master.env()), dir + "/drive.log");
+  REQUIRE(wait_for_line(dir + "/out/config.yaml", "backend:", 20.0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  drive.signal(SIGINT);
+  REQUIRE(drive.wait(3.0));
+  INFO(drive.output());
+  CHECK(drive.exit_code() == 130);
+  std::ifstream events(dir + "/out/events.log");
+  std::stringstream text;
+  text << events.rdbuf();
+  CHECK_THAT(text.str(), Catch::Contains("stop: interrupted"));
+}
+
 TEST_CASE("ros1 drive: an unsupported image encoding is refused with a clear error",
           "[ros1][integration]") {
   const std::string dir = scratch_dir("ros1_encoding");
