@@ -84,9 +84,11 @@ TEST_CASE("plugin objects keep their library loaded after the host is gone", "[h
 TEST_CASE("broken plugins are refused with the path, the expected and the found value", "[host]") {
   const PluginHost host = test_host();
   SECTION("wrong ABI version") {
-    CHECK_THROWS_WITH(host.create_detector("wrong_abi"),
-                      Catch::Contains(lib("detector", "wrong_abi")) &&
-                          Catch::Contains("ABI version mismatch: expected 1, found 42"));
+    CHECK_THROWS_WITH(
+        host.create_detector("wrong_abi"),
+        Catch::Contains(lib("detector", "wrong_abi")) &&
+            Catch::Contains("ABI version mismatch: expected " + std::to_string(kAbiVersion) +
+                            ", found " + std::to_string(kAbiVersion + 41)));
   }
   SECTION("wrong build fingerprint") {
     CHECK_THROWS_WITH(host.create_detector("bad_fingerprint"),
