@@ -8,6 +8,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <memory>
 
 namespace cropnav {
 
@@ -313,10 +314,20 @@ RunResult run_field(const Scenario& scenario, const std::vector<RunObserver*>& o
                     const RunControl& control) {
   require_plugins(scenario);
   RunResult result;
-  RunLoop loop(scenario, observers, control, result);
-  loop.run();
+  std::unique_ptr<RunLoop> loop;
+  try {
+    loop = std::make_unique<RunLoop>(scenario, observers, control, result);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // The robot's describe() failed: nothing was started.
+    result.stop = StopReason{StopCode::kPluginError, std::string("error: ") + e.what()};
+    evaluate(*scenario.backend_plugin, result);
+    return result;
+  }
+  loop->run();
   evaluate(*scenario.backend_plugin, result);
-  if (loop.notify_stop()) {
+  if (loop->notify_stop()) {
     // An observer failed while closing (a full disk): the metrics carry that stop.
     result.metrics.stop_reason = result.stop.message;
     result.metrics.stop_code = to_string(result.stop.code);

@@ -37,8 +37,9 @@ struct KinematicWorld {
   CameraId last_grab = CameraId::kFront;
   VelocityCommand command;  // the last one the backend got
   int commands_received = 0;
-  int stops = 0;            // backend.stop() calls
-  std::string start_error;  // start() throws this when not empty
+  int stops = 0;               // backend.stop() calls
+  std::string start_error;     // start() throws this when not empty
+  std::string describe_error;  // the robot's describe() throws this when not empty
   double stop_after_s = std::numeric_limits<double>::infinity();  // step() fails from then on
   /// Called by step() before it integrates (tests use it to raise a stop request, say).
   std::function<void(double t_s)> on_step;
@@ -68,7 +69,10 @@ class KinematicRobot final : public Robot {
   explicit KinematicRobot(std::shared_ptr<KinematicWorld> world) : world_(std::move(world)) {}
   ParamSpecs parameters() const override { return {}; }
   void configure(const ParamSet&) override {}
-  RobotDescription describe() const override { return world_->robot; }
+  RobotDescription describe() const override {
+    if (!world_->describe_error.empty()) throw std::runtime_error(world_->describe_error);
+    return world_->robot;
+  }
   WheelCommand mix(const VelocityCommand& c) const override {
     return {c.v_mps - c.omega_radps, c.v_mps + c.omega_radps};
   }

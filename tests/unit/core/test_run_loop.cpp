@@ -248,6 +248,16 @@ TEST_CASE("run loop: a backend that cannot start is a plugin error; nothing is c
   CHECK(world->stops == 1);
 }
 
+TEST_CASE("run loop: a robot that cannot describe itself is a plugin error", "[run_loop]") {
+  auto world = KinematicWorld::rows(3, 5.0, 0.5);
+  world->describe_error = "no URDF";
+  const RunResult r = run(world, proportional());
+  CHECK(r.stop.code == StopCode::kPluginError);
+  CHECK(r.metrics.stop_reason == "error: no URDF");
+  CHECK(r.metrics.stop_code == "plugin_error");
+  CHECK(world->commands_received == 0);
+}
+
 TEST_CASE("run loop: a scenario without plugins is a configuration error", "[run_loop]") {
   Scenario sc;
   CHECK_THROWS_AS(run_field(sc, {}, RunControl{}), ConfigError);

@@ -112,7 +112,8 @@ struct RunResult {
 
 /// Runs the scenario's plugins until a stop condition, then commands zero velocity and stops
 /// the backend. Never throws for plugin or observer failures (they become kPluginError with
-/// the message); throws ConfigError only for a scenario it cannot start.
+/// the message "error: WHAT", and the result keeps what was recorded until then); throws
+/// ConfigError only for a scenario without its four plugins.
 RunResult run_field(const Scenario& scenario, const std::vector<RunObserver*>& observers,
                     const RunControl& control);
 
