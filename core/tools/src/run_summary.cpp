@@ -7,7 +7,8 @@
 
 namespace cropnav::tools {
 
-void format_run_summary(const RunMetrics& metrics, bool has_truth, std::ostream& out) {
+void format_run_summary(const RunMetrics& metrics, bool has_truth, std::ostream& out,
+                        const std::string& command) {
   std::vector<const MetricSpec*> shown;
   for (const MetricSpec& spec : run_metric_schema()) {
     switch (spec.summary) {
@@ -27,7 +28,7 @@ void format_run_summary(const RunMetrics& metrics, bool has_truth, std::ostream&
   size_t label_width = 0;
   for (const MetricSpec* spec : shown)
     label_width = std::max(label_width, std::strlen(spec->label));
-  out << "cropnav run: " << (metrics.completed ? "COMPLETED" : "NOT COMPLETED") << " ("
+  out << "cropnav " << command << ": " << (metrics.completed ? "COMPLETED" : "NOT COMPLETED") << " ("
       << metrics.stop_reason << ")\n";
   for (const MetricSpec* spec : shown) {
     out << "  " << std::left << std::setw(static_cast<int>(label_width)) << spec->label
