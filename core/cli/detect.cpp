@@ -6,7 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "command.hpp"
-#include "detect_tools.hpp"
+#include "cropnav/tools/detect_rows.hpp"
 
 namespace po = boost::program_options;
 
@@ -39,7 +39,7 @@ int run_detect(const std::vector<std::string>& args) {
 
   return run_guarded("detect", [&]() -> int {
     const PluginHost host;
-    std::shared_ptr<Detector> detector = make_detector(host, detector_name, library, sets);
+    std::shared_ptr<Detector> detector = tools::make_detector(host, detector_name, library, sets);
 
     std::ofstream json;
     if (!json_path.empty()) {
@@ -61,7 +61,7 @@ int run_detect(const std::vector<std::string>& args) {
     for (const std::string& path : images) {
       cv::Mat image;
       std::string error;
-      if (!load_frame(path, image, error)) {
+      if (!tools::load_frame(path, image, error)) {
         std::cerr << "cropnav detect: error: image '" << path << "': " << error << "\n";
         ++failed;
         continue;
@@ -69,16 +69,17 @@ int run_detect(const std::vector<std::string>& args) {
       if (image.channels() == 1)
         std::cerr << "cropnav detect: warning: image '" << path
                   << "' is grayscale: colour-based detectors find nothing in it\n";
-      detector->detect(view_of(image), detect_options, det);
-      const RowsResult rows = rows_for(det, image.cols, image.rows);
+      detector->detect(tools::view_of(image), detect_options, det);
+      const tools::RowsResult rows = tools::rows_for(det, image.cols, image.rows);
       if (json)
-        json << detection_json(file_name_of(path), image.cols, image.rows, det, rows) << "\n";
+        json << tools::detection_json(tools::file_name_of(path), image.cols, image.rows, det, rows)
+             << "\n";
       if (!overlay_dir.empty()) {
         const std::string out_path =
-            (std::filesystem::path(overlay_dir) / (stem_of(path) + ".png")).string();
+            (std::filesystem::path(overlay_dir) / (tools::stem_of(path) + ".png")).string();
         bool written = false;
         try {
-          written = cv::imwrite(out_path, draw_detection(image, det, rows));
+          written = cv::imwrite(out_path, tools::draw_detection(image, det, rows));
         } catch (const cv::Exception&) {
           written = false;
         }
@@ -87,7 +88,7 @@ int run_detect(const std::vector<std::string>& args) {
           ++failed;
         }
       }
-      std::cout << file_name_of(path) << ": " << det.plants.size() << " plants, "
+      std::cout << tools::file_name_of(path) << ": " << det.plants.size() << " plants, "
                 << rows.rows.size() << " rows, tracked " << rows.tracked << "\n";
     }
     if (json) {

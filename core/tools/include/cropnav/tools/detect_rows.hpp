@@ -1,6 +1,7 @@
-// Shared by `cropnav detect` and `cropnav eval-rows`: image loading with clear errors, the
-// detector set-up from --set overrides, rows for plant-only detectors (the core's robust row
-// fit in a window centred in the image), JSON lines and overlays.
+// Running a detector plugin on image files, shared by `cropnav detect` and `cropnav eval-rows`:
+// image loading with clear errors, the detector set-up from --set overrides, the rows to
+// report (the detector's own, or for plant-only detectors the core's robust row fit in a
+// window centred in the image), the tracked-row rule, JSON lines and overlays.
 #pragma once
 
 #include <memory>
@@ -11,7 +12,7 @@
 #include "cropnav/core/host.hpp"
 #include "cropnav/core/plugin.hpp"
 
-namespace cropnav::cli {
+namespace cropnav::tools {
 
 /// Creates detector `name` (from `library` when given) and configures it with the validated
 /// overrides. Throws ConfigError (bad --set, configure() refused) or PluginError.
@@ -37,6 +38,13 @@ struct RowsResult {
   std::vector<RowLine> rows;
   int tracked = -1;
 };
+
+/// The tracked-row rule, on the rows' crossings of the bottom image row (`bottom_u_px`, any
+/// order): the crossing nearest `centre_u_px`; when the second nearest is within
+/// `tie_frac` of their distance apart (both equally near, up to tie_frac of the spacing)
+/// the left one (smaller u) wins. Returns the index into bottom_u_px, or -1 when empty.
+int tracked_by_bottom_crossing(const std::vector<double>& bottom_u_px, double centre_u_px,
+                               double tie_frac = 0.1);
 RowsResult rows_for(const Detections& det, int width, int height, double window_half_frac = 0.125);
 
 /// One JSON object (no trailing newline) in the `cropnav detect --json` format.
@@ -51,4 +59,4 @@ std::string file_name_of(const std::string& path);
 /// The file name without its last extension.
 std::string stem_of(const std::string& path);
 
-}  // namespace cropnav::cli
+}  // namespace cropnav::tools

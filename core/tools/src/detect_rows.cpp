@@ -1,5 +1,5 @@
-// Helpers shared by `cropnav detect` and `cropnav eval-rows`. See detect_tools.hpp.
-#include "detect_tools.hpp"
+// Running a detector on image files. See detect_rows.hpp.
+#include "cropnav/tools/detect_rows.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,19 +9,20 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "command.hpp"
 #include "cropnav/core/config.hpp"
 #include "cropnav/core/row_fit.hpp"
 
-namespace cropnav::cli {
+namespace cropnav::tools {
 
 std::shared_ptr<Detector> make_detector(const PluginHost& host, const std::string& name,
                                         const std::string& library,
                                         const std::vector<std::string>& sets) {
   std::shared_ptr<Detector> detector = host.create_detector(name, library);
   const std::string context = "detector '" + name + "' (--set)";
+  std::vector<Override> overrides;
+  for (const std::string& text : sets) overrides.push_back(parse_override(text));
   const ParamSet params =
-      params_from_overrides(detector->parameters(), parse_overrides(sets), context);
+      params_from_overrides(detector->parameters(), overrides, context);
   try {
     detector->configure(params);
   } catch (const std::exception& e) {
@@ -88,6 +89,26 @@ double row_u_at(const RowLine& row, double v_px) {
   const double dv = row.v1_px - row.v0_px;
   if (std::abs(dv) < 1e-9) return row.u0_px;
   return row.u0_px + (row.u1_px - row.u0_px) * (v_px - row.v0_px) / dv;
+}
+
+int tracked_by_bottom_crossing(const std::vector<double>& bottom_u_px, double centre_u_px,
+                               double tie_frac) {
+  int best = -1, second = -1;
+  for (int i = 0; i < static_cast<int>(bottom_u_px.size()); ++i) {
+    const double d = std::abs(bottom_u_px[i] - centre_u_px);
+    if (best < 0 || d < std::abs(bottom_u_px[best] - centre_u_px)) {
+      second = best;
+      best = i;
+    } else if (second < 0 || d < std::abs(bottom_u_px[second] - centre_u_px)) {
+      second = i;
+    }
+  }
+  if (second < 0) return best;
+  const double gap = std::abs(bottom_u_px[best] - bottom_u_px[second]);
+  const double d_best = std::abs(bottom_u_px[best] - centre_u_px);
+  const double d_second = std::abs(bottom_u_px[second] - centre_u_px);
+  if (d_second - d_best < tie_frac * gap && bottom_u_px[second] < bottom_u_px[best]) return second;
+  return best;
 }
 
 RowsResult rows_for(const Detections& det, int width, int height, double window_half_frac) {
@@ -210,4 +231,4 @@ std::string file_name_of(const std::string& path) {
 }
 std::string stem_of(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
-}  // namespace cropnav::cli
+}  // namespace cropnav::tools
