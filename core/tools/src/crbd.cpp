@@ -84,7 +84,9 @@ double median_of(std::vector<double> x) {
 
 double CrbdGroundTruth::u(int k, int v) const {
   const std::size_t i = static_cast<std::size_t>(v - v0);
-  return 0.5 * width + c[i] + k * d[i];
+  // The README's origin convention marks pixel floor(W/2 + c + k d), so W/2 + c is on the
+  // pixel-edge scale; the detectors' coordinates put pixel i's centre at i, half a pixel less.
+  return 0.5 * (width - 1) + c[i] + k * d[i];
 }
 
 bool read_crp(const std::string& path, int width, int height, CrbdGroundTruth& gt,
@@ -134,7 +136,7 @@ int crbd_tracked_row(const CrbdGroundTruth& gt, double tie_frac) {
   const int v_bottom = gt.height - 1;
   const double c_b = gt.c.back(), d_b = gt.d.back(), centre = 0.5 * (gt.width - 1);
   // Candidates: the rows either side of the centre (the tracked one is among them).
-  const int k_near = static_cast<int>(std::lround((centre - 0.5 * gt.width - c_b) / d_b));
+  const int k_near = static_cast<int>(std::lround(-c_b / d_b));
   std::vector<double> bottom;
   for (int k = k_near - 1; k <= k_near + 1; ++k) bottom.push_back(gt.u(k, v_bottom));
   const int i = tracked_by_bottom_crossing(bottom, centre, tie_frac);
@@ -148,13 +150,13 @@ CrbdImageScore score_crbd_image(const CrbdGroundTruth& gt, const RowsResult& row
   const int v_begin = std::max(gt.v0, H / 2);
   const double c_b = gt.c.back(), d_b = gt.d.back();
   score.k_tracked = crbd_tracked_row(gt, options.tie_frac);
-  // Ground-truth rows crossing the bottom edge: 0 <= W/2 + c + k d < W.
+  // Ground-truth rows crossing the bottom edge: -0.5 <= u < W - 0.5 (pixel centres 0..W-1).
   score.k_min = static_cast<int>(std::floor((-0.5 * W - c_b) / d_b)) + 1;
   score.k_max = static_cast<int>(std::ceil((0.5 * W - c_b) / d_b)) - 1;
   std::vector<int> gt_ks;
   for (int k = score.k_min; k <= score.k_max; ++k) {
     const double u = gt.u(k, v_bottom);
-    if (u >= 0.0 && u < W) gt_ks.push_back(k);
+    if (u >= -0.5 && u < W - 0.5) gt_ks.push_back(k);
   }
   score.gt_rows = static_cast<int>(gt_ks.size());
 
@@ -171,7 +173,7 @@ CrbdImageScore score_crbd_image(const CrbdGroundTruth& gt, const RowsResult& row
   std::vector<std::size_t> det_bottom;
   for (std::size_t i = 0; i < rows.rows.size(); ++i) {
     const double u = row_u_at(rows.rows[i], v_bottom);
-    if (u >= 0.0 && u < W) det_bottom.push_back(i);
+    if (u >= -0.5 && u < W - 0.5) det_bottom.push_back(i);
   }
   score.det_rows = static_cast<int>(det_bottom.size());
   struct Pair {

@@ -20,13 +20,16 @@
 // 4. Each row is refined with the core's robust row fit on the plants assigned to it, kept
 //    when it agrees with the pencil line (else the pencil line is used).
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <string>
 
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/core/row_fit.hpp"
 #include "cropnav/exg/vegetation.hpp"
+#include "cropnav/hough/lattice.hpp"
 
 namespace cropnav::hough {
 namespace {
@@ -42,7 +45,11 @@ struct HoughParams {
   int min_support = 3;              // plants a row needs
   double tooth_frac = 0.25;         // plants within this fraction of the spacing join a row
   double fit_max_angle_deg = 6.0;   // a robust refit further than this from the pencil is dropped
-  std::string row_fit = "ransac";   // ransac, huber, or pencil (no refit)
+  std::string row_fit = "lattice";  // lattice (joint model), ransac, huber, or pencil (no refit)
+  double lattice_top_frac = 0.2;    // mask runs above this fraction of the height are not fitted
+  double min_row_frac = 0.15;       // a lattice row needs this share of the strongest row's mass
+  double bend_prior = 0.01;         // lattice: prior weight holding the rows straight
+  double line_top_frac = 0.5;       // a bent lattice row is reported as its line fit below this
   std::string row_points = "runs";  // refit on mask runs or on plant centres
 };
 
@@ -100,8 +107,21 @@ class HoughDetector final : public Detector {
                                       "plants within this fraction of the spacing join a row"));
     specs.push_back(ParamSpec::Double("fit_max_angle_deg", d.fit_max_angle_deg, "deg", 0.0, 90.0,
                                       "robust refit kept only within this angle of the pencil"));
-    specs.push_back(ParamSpec::Choice("row_fit", d.row_fit, {"ransac", "huber", "pencil"},
-                                      "refit of each row: robust fit method, or the pencil line"));
+    specs.push_back(ParamSpec::Choice(
+        "row_fit", d.row_fit, {"lattice", "ransac", "huber", "pencil"},
+        "refit: joint lattice of all rows, per-row robust fit method, or the pencil line"));
+    specs.push_back(ParamSpec::Double("lattice_top_frac", d.lattice_top_frac, "", 0.0, 0.9,
+                                      "lattice fit: mask runs above this fraction of the height "
+                                      "are ignored"));
+    specs.push_back(ParamSpec::Double("min_row_frac", d.min_row_frac, "", 0.0, 1.0,
+                                      "lattice: a row needs this share of the strongest row's "
+                                      "mass"));
+    specs.push_back(
+        ParamSpec::Double("bend_prior", d.bend_prior, "", 0.0, 1e6,
+                          "lattice: prior weight (of the data's) holding rows straight"));
+    specs.push_back(ParamSpec::Double("line_top_frac", d.line_top_frac, "", 0.0, 0.95,
+                                      "lattice: a bent row is reported as its least-squares line "
+                                      "from this fraction of the height down"));
     specs.push_back(ParamSpec::Choice("row_points", d.row_points, {"plants", "runs"},
                                       "points of the refit: plant centres, or mask run centres"));
     return specs;
@@ -121,6 +141,10 @@ class HoughDetector final : public Detector {
     p_.fit_max_angle_deg = params.get_double("fit_max_angle_deg");
     p_.row_fit = params.get_string("row_fit");
     p_.row_points = params.get_string("row_points");
+    p_.lattice_top_frac = params.get_double("lattice_top_frac");
+    p_.min_row_frac = params.get_double("min_row_frac");
+    p_.bend_prior = params.get_double("bend_prior");
+    p_.line_top_frac = params.get_double("line_top_frac");
     if (p_.max_spacing_frac < p_.min_spacing_frac)
       throw std::invalid_argument("hough: max_spacing_frac must be >= min_spacing_frac");
     if (p_.max_beta < p_.min_beta)
@@ -220,8 +244,11 @@ class HoughDetector final : public Detector {
     if (teeth.empty()) return;
     const double spacing_px = spacing_px_;
 
-    // Plants assigned to each tooth, then the robust refit.
     const double beta = best_b, alpha = best_a;
+    if (p_.row_fit == "lattice" && lattice_rows(alpha, beta, teeth, spacing_px, width, height, out))
+      return;
+
+    // Plants assigned to each tooth, then the robust refit.
     std::vector<RowPoint> pts;
     std::vector<RowLine> rows;
     for (double tooth : teeth) {
@@ -277,14 +304,120 @@ class HoughDetector final : public Detector {
       return bottom_u(l, v_bottom) < bottom_u(r, v_bottom);
     });
     out.rows = rows;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const double d = std::abs(bottom_u(rows[i], v_bottom) - 0.5 * (width - 1));
-      if (d < best_d) {
-        best_d = d;
-        out.tracked_row = static_cast<int>(i);
+    out.tracked_row = tracked_row(rows, width, height);
+  }
+
+  // The tracked-row rule (the same as cropnav_tools' tracked_by_bottom_crossing, which scores
+  // it): the row crossing the bottom image row nearest the centre; when the second nearest is
+  // as near up to 10 % of their distance apart, the left one.
+  static int tracked_row(const std::vector<RowLine>& rows, int width, int height) {
+    const double v_bottom = height - 1.0, centre = 0.5 * (width - 1);
+    int best = -1, second = -1;
+    auto dist = [&](int i) { return std::abs(bottom_u(rows[i], v_bottom) - centre); };
+    for (int i = 0; i < static_cast<int>(rows.size()); ++i) {
+      if (best < 0 || dist(i) < dist(best)) {
+        second = best;
+        best = i;
+      } else if (second < 0 || dist(i) < dist(second)) {
+        second = i;
       }
     }
+    if (second < 0) return best;
+    const double gap = std::abs(bottom_u(rows[best], v_bottom) - bottom_u(rows[second], v_bottom));
+    if (dist(second) - dist(best) < 0.1 * gap &&
+        bottom_u(rows[second], v_bottom) < bottom_u(rows[best], v_bottom))
+      return second;
+    return best;
+  }
+
+  // Least-squares line u = a + b v through row k of the model over the image rows
+  // [v_from, v_to], sampled at every row.
+  static void line_of_row(const Lattice& model, int k, double v_from, double v_to, double& a,
+                          double& b) {
+    double s = 0, sv = 0, svv = 0, su = 0, svu = 0;
+    for (double v = std::floor(v_from); v <= v_to; v += 1.0) {
+      const double u = model.u(k, v);
+      s += 1;
+      sv += v;
+      svv += v * v;
+      su += u;
+      svu += v * u;
+    }
+    const double den = s * svv - sv * sv;
+    b = den > 0 ? (s * svu - sv * su) / den : 0.0;
+    a = s > 0 ? (su - b * sv) / s : model.u(k, v_to);
+  }
+
+  // All rows from the joint lattice model (lattice.hpp), started from the pencil and the comb
+  // and fitted on the mask's run centres. False when the fit fails (the caller falls back to
+  // the per-row refit).
+  bool lattice_rows(double alpha, double beta, const std::vector<double>& teeth, double spacing_px,
+                    int width, int height, Detections& out) {
+    const double v_bottom = height - 1.0, centre = 0.5 * (width - 1);
+    double u_ref = teeth.front();
+    for (double t : teeth)
+      if (std::abs(t - centre) < std::abs(u_ref - centre)) u_ref = t;
+    Lattice model;
+    model.v_bottom_px = v_bottom;
+    model.c0 = u_ref;
+    model.c1 = alpha + (beta - 1.0) * u_ref;
+    model.d0 = spacing_px;
+    model.d1 = (beta - 1.0) * spacing_px;
+    // Run centres no wider than 0.6 of the local spacing (wider runs are merged rows).
+    lattice_points_.clear();
+    const double sc = veg_result_.scale, v_roi = p_.lattice_top_frac * height;
+    for (const exg::Run& run : scratch_.runs) {
+      const double v = (run.y + 0.5) * sc - 0.5;
+      if (v < v_roi) continue;
+      const double length = (run.x1 - run.x0) * sc;
+      const double d = model.d_at(v);
+      if (!(d > 2.0) || length > 0.6 * d) continue;
+      const double u = (0.5 * (run.x0 + run.x1 - 1) + 0.5) * sc - 0.5;
+      lattice_points_.push_back({u, v, length});
+    }
+    LatticeFitOptions fit_options;
+    fit_options.inlier_frac = p_.tooth_frac;
+    fit_options.bend_prior = p_.bend_prior;
+    if (!fit_lattice(lattice_points_, model, fit_options, &row_of_)) return false;
+    // Mass, count and top-most point of each row.
+    struct RowMass {
+      double mass = 0.0, v_top = 1e30;
+      int count = 0;
+    };
+    std::map<int, RowMass> mass;
+    for (std::size_t i = 0; i < lattice_points_.size(); ++i) {
+      if (row_of_[i] == INT_MIN) continue;
+      RowMass& m = mass[row_of_[i]];
+      m.mass += lattice_points_[i].weight;
+      m.v_top = std::min(m.v_top, lattice_points_[i].v_px);
+      ++m.count;
+    }
+    double strongest = 0.0;
+    for (const auto& [k, m] : mass) strongest = std::max(strongest, m.mass);
+    std::vector<RowLine> rows;
+    for (const auto& [k, m] : mass) {
+      if (m.count < p_.min_support || m.mass < p_.min_row_frac * strongest) continue;
+      // The row's line: the least-squares line of the (possibly bent) row from line_top_frac
+      // of the height down to the bottom.
+      double a = 0.0, b = 0.0;
+      line_of_row(model, k, p_.line_top_frac * height, v_bottom, a, b);
+      RowLine row;
+      if (!clip_row(a, b, width, height, m.v_top, row)) continue;
+      row.support = m.count;
+      rows.push_back(row);
+    }
+    if (rows.empty()) return false;
+    if (static_cast<int>(rows.size()) > p_.max_rows) {
+      std::stable_sort(rows.begin(), rows.end(),
+                       [](const RowLine& l, const RowLine& r) { return l.support > r.support; });
+      rows.resize(static_cast<std::size_t>(p_.max_rows));
+    }
+    std::stable_sort(rows.begin(), rows.end(), [&](const RowLine& l, const RowLine& r) {
+      return bottom_u(l, v_bottom) < bottom_u(r, v_bottom);
+    });
+    out.rows = rows;
+    out.tracked_row = tracked_row(rows, width, height);
+    return true;
   }
 
   // Points of one row from the mask's horizontal runs: the centre of every run no wider than
@@ -459,6 +592,8 @@ class HoughDetector final : public Detector {
   exg::VegetationScratch scratch_;
   exg::VegetationResult veg_result_;
   std::vector<Vote> votes_;
+  std::vector<LatticePoint> lattice_points_;
+  std::vector<int> row_of_;
   Histogram hist_;
   std::vector<double> smooth_, acf_input_;
   double lo_ = 0.0, span_ = 1.0;

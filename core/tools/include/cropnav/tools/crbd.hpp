@@ -7,8 +7,10 @@
 //   CrbdImageScore s = score_crbd_image(gt, rows);
 //   CrbdSummary sum = summarize_crbd(scores);
 //
-// Ground truth: every crop row in image row v sits at u_k(v) = W/2 + c(v) + k d(v) (pixels,
-// origin top-left, the data set's README), for the image rows v0..H-1 that have ground truth.
+// Ground truth: every crop row in image row v sits at u_k(v) = W/2 + c(v) + k d(v) on the
+// data set's pixel-edge scale (its README: the row marks pixel floor(u)), that is at
+// (W - 1)/2 + c + k d in the pixel-centre coordinates detectors use (origin top-left), for
+// the image rows v0..H-1 that have ground truth.
 // Per image:
 // - tracked-row error: the ground-truth row picked by the tracked-row rule
 //   (tracked_by_bottom_crossing: nearest the bottom centre, ties within 10 % of the spacing to
