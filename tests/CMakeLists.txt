@@ -25,7 +25,7 @@ function(cropnav_add_test name)
                        PROPERTIES ENVIRONMENT "CROPNAV_PLUGIN_PATH=;LP_NUM_THREADS=1")
 endfunction()
 
-set(CROPNAV_TEST_DIRS "plugins;unit/core;unit/detectors;unit/simulator;unit/plugins;unit/robots;integration;bench"
+set(CROPNAV_TEST_DIRS "plugins;unit/core;unit/tools;unit/detectors;unit/simulator;unit/plugins;unit/robots;integration;bench"
     CACHE STRING "test folders to build (all by default)")
 foreach(dir ${CROPNAV_TEST_DIRS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)

@@ -18,3 +18,8 @@ add_dependencies(test_detect_cli cropnav)
 if(TARGET cropnav_detector_exg AND TARGET cropnav_detector_hough)
   add_dependencies(test_detect_cli cropnav_detector_exg cropnav_detector_hough)
 endif()
+
+# The hough detector's joint row model, linked directly.
+if(TARGET cropnav_lattice)
+  cropnav_add_test(test_lattice SOURCES test_lattice.cpp LIBS cropnav_lattice)
+endif()
