@@ -50,6 +50,7 @@ struct HoughParams {
   double min_row_frac = 0.15;       // a lattice row needs this share of the strongest row's mass
   double bend_prior = 0.01;         // lattice: prior weight holding the rows straight
   double line_top_frac = 0.5;       // a bent lattice row is reported as its line fit below this
+  int lattice_starts = 8;           // pencils (coarse local maxima) tried as lattice starts
   std::string row_points = "runs";  // refit on mask runs or on plant centres
 };
 
@@ -73,11 +74,6 @@ struct Histogram {
     const double f = x - i;
     h[i] += w * (1.0 - f);
     h[i + 1] += w * f;
-  }
-  double energy() const {
-    double e = 0.0;
-    for (double x : h) e += x * x;
-    return e;
   }
   double centre(int i) const { return lo + (i + 0.5) * bin; }
 };
@@ -119,6 +115,8 @@ class HoughDetector final : public Detector {
     specs.push_back(
         ParamSpec::Double("bend_prior", d.bend_prior, "", 0.0, 1e6,
                           "lattice: prior weight (of the data's) holding rows straight"));
+    specs.push_back(ParamSpec::Int("lattice_starts", d.lattice_starts, 1, 20,
+                                   "lattice: pencils (strongest coarse maxima) tried as starts"));
     specs.push_back(ParamSpec::Double("line_top_frac", d.line_top_frac, "", 0.0, 0.95,
                                       "lattice: a bent row is reported as its least-squares line "
                                       "from this fraction of the height down"));
@@ -145,6 +143,7 @@ class HoughDetector final : public Detector {
     p_.min_row_frac = params.get_double("min_row_frac");
     p_.bend_prior = params.get_double("bend_prior");
     p_.line_top_frac = params.get_double("line_top_frac");
+    p_.lattice_starts = static_cast<int>(params.get_int("lattice_starts"));
     if (p_.max_spacing_frac < p_.min_spacing_frac)
       throw std::invalid_argument("hough: max_spacing_frac must be >= min_spacing_frac");
     if (p_.max_beta < p_.min_beta)
@@ -158,6 +157,7 @@ class HoughDetector final : public Detector {
     out.plants = veg_result_.plants;
     if (options.want_mask && !frame.empty())
       exg::export_mask(veg_result_.mask, frame.width, frame.height, out);
+    veg_width_ = frame.width;
     if (!image.empty() && frame.height >= 8 && frame.width >= 8)
       find_rows(frame.width, frame.height, out);
   }
@@ -168,10 +168,33 @@ class HoughDetector final : public Detector {
     return (p.u - p.t * alpha) / (1.0 - p.t * (1.0 - beta));
   }
 
+  // Sharpness (sum of squared bins) of the pencil's bottom-crossing histogram. Only the bins
+  // the votes touch are summed and cleared, so a search step costs O(votes), not O(bins).
   double pencil_energy(double alpha, double beta, double bin) {
+    const int n = static_cast<int>(std::ceil(span_ / bin));
+    if (static_cast<int>(sparse_.size()) < n) sparse_.assign(static_cast<std::size_t>(n), 0.0);
+    touched_.clear();
+    for (const Vote& p : votes_) {
+      const double x = (bottom_crossing(p, alpha, beta) - lo_) / bin - 0.5;
+      if (!(x >= 0.0) || x >= n - 1.0) continue;
+      const int i = static_cast<int>(x);
+      const double f = x - i;
+      sparse_[i] += p.w * (1.0 - f);
+      sparse_[i + 1] += p.w * f;
+      touched_.push_back(i);
+    }
+    double e = 0.0;
+    for (int i : touched_) {
+      e += sparse_[i] * sparse_[i] + sparse_[i + 1] * sparse_[i + 1];
+      sparse_[i] = sparse_[i + 1] = 0.0;
+    }
+    return e;
+  }
+
+  // The full histogram of a pencil (for the comb).
+  void pencil_histogram(double alpha, double beta, double bin) {
     hist_.reset(lo_, bin, static_cast<int>(std::ceil(span_ / bin)));
     for (const Vote& p : votes_) hist_.add(bottom_crossing(p, alpha, beta), p.w);
-    return hist_.energy();
   }
 
   void find_rows(int width, int height, Detections& out) {
@@ -188,65 +211,79 @@ class HoughDetector final : public Detector {
     lo_ = -3.0 * w;
     span_ = 7.0 * w;
 
-    // Coarse to fine search of the pencil. alpha in [-w, 2w] covers any vanishing point whose
-    // pencil can hold a row crossing the bottom edge inside the frame.
-    double best_a = 0.5 * w * (1.0 - 0.5 * (p_.min_beta + p_.max_beta));
-    double best_b = 0.5 * (p_.min_beta + p_.max_beta);
-    double best_e = -1.0;
-    {
-      const int na = 31, nb = 21;
-      const double bin = w / 32.0;
-      for (int ib = 0; ib < nb; ++ib) {
-        const double beta = p_.min_beta + (p_.max_beta - p_.min_beta) * ib / (nb - 1);
-        for (int ia = 0; ia < na; ++ia) {
-          const double alpha = -w + 3.0 * w * ia / (na - 1);
-          const double e = pencil_energy(alpha, beta, bin);
-          if (e > best_e) {
-            best_e = e;
-            best_a = alpha;
-            best_b = beta;
-          }
-        }
+    // Coarse search of the pencil. alpha in [-w, 2w] covers any vanishing point whose pencil
+    // can hold a row crossing the bottom edge inside the frame.
+    const int na = 31, nb = 21;
+    grid_.assign(static_cast<std::size_t>(na * nb), 0.0);
+    for (int ib = 0; ib < nb; ++ib) {
+      const double beta = p_.min_beta + (p_.max_beta - p_.min_beta) * ib / (nb - 1);
+      for (int ia = 0; ia < na; ++ia) {
+        const double alpha = -w + 3.0 * w * ia / (na - 1);
+        grid_[ib * na + ia] = pencil_energy(alpha, beta, w / 32.0);
       }
     }
-    double step_a = 3.0 * w / 30.0, step_b = (p_.max_beta - p_.min_beta) / 20.0;
-    for (int level = 0; level < 3; ++level) {
-      const double bin = std::max(p_.bin_frac * w, w / (32.0 * std::pow(2.0, level + 1)));
-      const double ca = best_a, cb = best_b;
-      best_e = -1.0;
-      for (int ib = -3; ib <= 3; ++ib) {
-        const double beta = std::clamp(cb + step_b * ib / 3.0, p_.min_beta, p_.max_beta);
-        for (int ia = -3; ia <= 3; ++ia) {
-          const double alpha = ca + step_a * ia / 3.0;
-          const double e = pencil_energy(alpha, beta, bin);
-          if (e > best_e) {
-            best_e = e;
-            best_a = alpha;
-            best_b = beta;
+    // Starts: the local maxima of the coarse grid (8 neighbours), strongest first.
+    std::vector<std::pair<double, int>> maxima;
+    for (int ib = 0; ib < nb; ++ib)
+      for (int ia = 0; ia < na; ++ia) {
+        const double e = grid_[ib * na + ia];
+        bool is_max = e > 0.0;
+        for (int db = -1; db <= 1 && is_max; ++db)
+          for (int da = -1; da <= 1 && is_max; ++da) {
+            const int jb = ib + db, ja = ia + da;
+            if ((db || da) && jb >= 0 && jb < nb && ja >= 0 && ja < na) {
+              const double f = grid_[jb * na + ja];
+              // Plateaus: only the first cell in scan order counts.
+              is_max = f < e || (f == e && jb * na + ja > ib * na + ia);
+            }
           }
-        }
+        if (is_max) maxima.emplace_back(e, ib * na + ia);
       }
-      step_a /= 3.0;
-      step_b /= 3.0;
+    if (maxima.empty()) return;
+    std::stable_sort(maxima.begin(), maxima.end(),
+                     [](const auto& l, const auto& r) { return l.first > r.first; });
+    const int starts = p_.row_fit == "lattice" ? p_.lattice_starts : 1;
+    if (static_cast<int>(maxima.size()) > starts) maxima.resize(static_cast<std::size_t>(starts));
+
+    score_points_.clear();
+    bool have_lattice = false;
+    double best_score = -std::numeric_limits<double>::infinity();
+    Lattice best_model;
+    double best_a = 0.0, best_b = 0.0, best_spacing = 0.0;
+    std::vector<double> best_teeth;
+    for (const auto& [energy, cell] : maxima) {
+      double alpha = -w + 3.0 * w * (cell % na) / (na - 1);
+      double beta = p_.min_beta + (p_.max_beta - p_.min_beta) * (cell / na) / (nb - 1);
+      refine_pencil(w, alpha, beta);
+      const std::vector<double> teeth = fine_teeth(w, alpha, beta);
+      if (teeth.empty()) continue;
+      if (p_.row_fit != "lattice") {
+        best_a = alpha;
+        best_b = beta;
+        best_teeth = teeth;
+        best_spacing = spacing_px_;
+        break;
+      }
+      Lattice model;
+      double score = 0.0;
+      if (!fit_lattice_start(alpha, beta, teeth, spacing_px_, height, model, score)) continue;
+      if (best_teeth.empty()) {  // the strongest pencil: the per-row fallback uses it
+        best_a = alpha;
+        best_b = beta;
+        best_teeth = teeth;
+        best_spacing = spacing_px_;
+      }
+      if (score > best_score) {
+        best_score = score;
+        best_model = model;
+        have_lattice = true;
+      }
     }
-
-    // Fine histogram of the winning pencil, smoothed with a [1 2 1] kernel.
-    const double bin = p_.bin_frac * w;
-    pencil_energy(best_a, best_b, bin);
-    std::vector<double>& h = hist_.h;
-    const int n = static_cast<int>(h.size());
-    smooth_.assign(h.size(), 0.0);
-    for (int i = 0; i < n; ++i)
-      smooth_[i] =
-          0.5 * h[i] + 0.25 * (i > 0 ? h[i - 1] : 0.0) + 0.25 * (i + 1 < n ? h[i + 1] : 0.0);
-
-    const std::vector<double> teeth = comb_teeth(w);
-    if (teeth.empty()) return;
-    const double spacing_px = spacing_px_;
-
+    if (have_lattice && lattice_rows(best_model, width, height, out)) return;
+    if (best_teeth.empty()) return;
+    const std::vector<double>& teeth = best_teeth;
+    const double spacing_px = best_spacing;
     const double beta = best_b, alpha = best_a;
-    if (p_.row_fit == "lattice" && lattice_rows(alpha, beta, teeth, spacing_px, width, height, out))
-      return;
 
     // Plants assigned to each tooth, then the robust refit.
     std::vector<RowPoint> pts;
@@ -351,34 +388,119 @@ class HoughDetector final : public Detector {
   // All rows from the joint lattice model (lattice.hpp), started from the pencil and the comb
   // and fitted on the mask's run centres. False when the fit fails (the caller falls back to
   // the per-row refit).
-  bool lattice_rows(double alpha, double beta, const std::vector<double>& teeth, double spacing_px,
-                    int width, int height, Detections& out) {
-    const double v_bottom = height - 1.0, centre = 0.5 * (width - 1);
+  // Coarse-to-fine refinement of a pencil (3 levels of 7 x 7 around it).
+  void refine_pencil(double w, double& best_a, double& best_b) {
+    double step_a = 3.0 * w / 30.0, step_b = (p_.max_beta - p_.min_beta) / 20.0;
+    for (int level = 0; level < 3; ++level) {
+      const double bin = std::max(p_.bin_frac * w, w / (32.0 * std::pow(2.0, level + 1)));
+      const double ca = best_a, cb = best_b;
+      double best_e = -1.0;
+      for (int ib = -3; ib <= 3; ++ib) {
+        const double beta = std::clamp(cb + step_b * ib / 3.0, p_.min_beta, p_.max_beta);
+        for (int ia = -3; ia <= 3; ++ia) {
+          const double alpha = ca + step_a * ia / 3.0;
+          const double e = pencil_energy(alpha, beta, bin);
+          if (e > best_e) {
+            best_e = e;
+            best_a = alpha;
+            best_b = beta;
+          }
+        }
+      }
+      step_a /= 3.0;
+      step_b /= 3.0;
+    }
+  }
+
+  // The comb teeth of a pencil on its fine histogram, smoothed with a [1 2 1] kernel; sets
+  // spacing_px_.
+  std::vector<double> fine_teeth(double w, double alpha, double beta) {
+    pencil_histogram(alpha, beta, p_.bin_frac * w);
+    const std::vector<double>& h = hist_.h;
+    const int n = static_cast<int>(h.size());
+    smooth_.assign(h.size(), 0.0);
+    for (int i = 0; i < n; ++i)
+      smooth_[i] =
+          0.5 * h[i] + 0.25 * (i > 0 ? h[i - 1] : 0.0) + 0.25 * (i + 1 < n ? h[i + 1] : 0.0);
+    return comb_teeth(w);
+  }
+
+  // The joint lattice model (lattice.hpp) from one pencil and its comb, fitted on the mask's
+  // run centres, and its score: the run mass on the rows minus the mass half-way between
+  // them (both biweight-weighted), so a pencil that cuts across the rows scores low. Fills
+  // lattice_points_ and row_of_ for the model. False when the fit fails.
+  bool fit_lattice_start(double alpha, double beta, const std::vector<double>& teeth,
+                         double spacing_px, int height, Lattice& model, double& score) {
+    const double v_bottom = height - 1.0, centre = 0.5 * (veg_width_ - 1);
     double u_ref = teeth.front();
     for (double t : teeth)
       if (std::abs(t - centre) < std::abs(u_ref - centre)) u_ref = t;
-    Lattice model;
+    model = Lattice{};
     model.v_bottom_px = v_bottom;
     model.c0 = u_ref;
     model.c1 = alpha + (beta - 1.0) * u_ref;
     model.d0 = spacing_px;
     model.d1 = (beta - 1.0) * spacing_px;
-    // Run centres no wider than 0.6 of the local spacing (wider runs are merged rows).
-    lattice_points_.clear();
+    // Starts are fitted and scored on about 120 mask rows; the winner is refitted on all.
+    const int row_step = std::max(1, scratch_.mask.rows / 120);
+    lattice_points(model, height, row_step, lattice_points_);
+    // Every start is scored on the same points: those of the first (strongest) start.
+    if (score_points_.empty()) score_points_ = lattice_points_;
+    LatticeFitOptions fit_options;
+    fit_options.inlier_frac = p_.tooth_frac;
+    fit_options.bend_prior = p_.bend_prior;
+    if (!fit_lattice(lattice_points_, model, fit_options)) return false;
+    // A spacing outside the searched range is not a row lattice.
+    const double w = veg_width_;
+    if (model.d0 < 0.5 * p_.min_spacing_frac * w || model.d0 > 1.5 * p_.max_spacing_frac * w)
+      return false;
+    score = 0.0;
+    auto biweight = [](double z) { return std::abs(z) < 1.0 ? (1 - z * z) * (1 - z * z) : 0.0; };
+    for (const LatticePoint& p : score_points_) {
+      if (!(model.d_at(p.v_px) > 2.0)) continue;
+      double r = 0.0;
+      model.nearest(p.u_px, p.v_px, r);
+      score += p.weight * (biweight(r / 0.2) - biweight((std::abs(r) - 0.5) / 0.2));
+    }
+    return true;
+  }
+
+  // Run centres below lattice_top_frac no wider than 0.6 of the model's local spacing (wider
+  // runs are merged rows), weighted by their length.
+  // row_step > 1 takes every row_step-th mask row only (the cheap fit of the starts).
+  void lattice_points(const Lattice& model, int height, int row_step,
+                      std::vector<LatticePoint>& pts) const {
+    pts.clear();
     const double sc = veg_result_.scale, v_roi = p_.lattice_top_frac * height;
     for (const exg::Run& run : scratch_.runs) {
+      if (run.y % row_step != 0) continue;
       const double v = (run.y + 0.5) * sc - 0.5;
       if (v < v_roi) continue;
       const double length = (run.x1 - run.x0) * sc;
       const double d = model.d_at(v);
       if (!(d > 2.0) || length > 0.6 * d) continue;
       const double u = (0.5 * (run.x0 + run.x1 - 1) + 0.5) * sc - 0.5;
-      lattice_points_.push_back({u, v, length});
+      pts.push_back({u, v, length});
     }
+  }
+
+  // All rows of a fitted lattice model: every row with enough mass of run points within
+  // tooth_frac of it, as its line. False when no row qualifies.
+  bool lattice_rows(Lattice model, int width, int height, Detections& out) {
+    const double v_bottom = height - 1.0;
+    lattice_points(model, height, 1, lattice_points_);
     LatticeFitOptions fit_options;
     fit_options.inlier_frac = p_.tooth_frac;
     fit_options.bend_prior = p_.bend_prior;
-    if (!fit_lattice(lattice_points_, model, fit_options, &row_of_)) return false;
+    fit_options.iterations = 2;
+    fit_lattice(lattice_points_, model, fit_options);  // keeps the start's model if it fails
+    lattice_points(model, height, 1, lattice_points_);
+    row_of_.assign(lattice_points_.size(), INT_MIN);
+    for (std::size_t i = 0; i < lattice_points_.size(); ++i) {
+      double r = 0.0;
+      const int k = model.nearest(lattice_points_[i].u_px, lattice_points_[i].v_px, r);
+      if (std::abs(r) <= p_.tooth_frac) row_of_[i] = k;
+    }
     // Mass, count and top-most point of each row.
     struct RowMass {
       double mass = 0.0, v_top = 1e30;
@@ -593,6 +715,10 @@ class HoughDetector final : public Detector {
   exg::VegetationResult veg_result_;
   std::vector<Vote> votes_;
   std::vector<LatticePoint> lattice_points_;
+  std::vector<LatticePoint> score_points_;
+  std::vector<double> grid_, sparse_;
+  std::vector<int> touched_;
+  int veg_width_ = 0;
   std::vector<int> row_of_;
   Histogram hist_;
   std::vector<double> smooth_, acf_input_;
