@@ -21,8 +21,7 @@ std::shared_ptr<Detector> make_detector(const PluginHost& host, const std::strin
   const std::string context = "detector '" + name + "' (--set)";
   std::vector<Override> overrides;
   for (const std::string& text : sets) overrides.push_back(parse_override(text));
-  const ParamSet params =
-      params_from_overrides(detector->parameters(), overrides, context);
+  const ParamSet params = params_from_overrides(detector->parameters(), overrides, context);
   try {
     detector->configure(params);
   } catch (const std::exception& e) {
@@ -125,34 +124,64 @@ RowsResult rows_for(const Detections& det, int width, int height, double window_
   // sqrt(area): a large plant counts more than a speck without dominating the fit.
   for (const PlantDetection& p : det.plants)
     points.push_back({p.u_px, p.v_px, std::sqrt(std::max(p.area_px, 1.0))});
-  RowWindow window;
-  window.center_u_px = 0.5 * (width - 1);
-  window.half_width_px = window_half_frac * width;
-  // The lower part of the frame only: rows there are well apart and nearly straight, while
-  // near the horizon they merge and a curved row would bend the line.
-  window.v_min_px = 0.45 * height;
   RowFitOptions options;
   options.inlier_threshold_px = std::max(2.0, width / 40.0);
-  const RowFit fit = fit_row_in_window(points, window, options);
-  if (!fit.ok) return result;
-  // Segment from the bottom edge (or the side it leaves by) up to the top-most inlier.
-  const double u_max = width - 1.0, v_max = height - 1.0;
-  double v_lo = std::clamp(fit.v_min_px, 0.0, v_max), v_hi = v_max;
-  if (std::abs(fit.b) > 1e-12) {
-    double va = -fit.a_px / fit.b, vb = (u_max - fit.a_px) / fit.b;
-    if (va > vb) std::swap(va, vb);
-    v_lo = std::max(v_lo, va);
-    v_hi = std::min(v_hi, vb);
+  const double half_width_px = window_half_frac * width, u_max = width - 1.0, v_max = height - 1.0;
+  // Windows every half-width across the bottom, from the centre outwards: the centre one is
+  // the navigation's, the others find the neighbouring rows. A fit whose bottom crossing is
+  // within a half-width of a kept row's is the same row.
+  std::vector<double> bottoms;
+  for (int m = 0; m <= static_cast<int>(std::ceil(width / half_width_px)); ++m) {
+    for (int side : {+1, -1}) {
+      if (m == 0 && side < 0) continue;
+      RowWindow window;
+      window.center_u_px = 0.5 * u_max + side * m * half_width_px;
+      if (window.center_u_px < -half_width_px || window.center_u_px > u_max + half_width_px)
+        continue;
+      window.half_width_px = half_width_px;
+      // The lower part of the frame only: rows there are well apart and nearly straight,
+      // while near the horizon they merge and a curved row would bend the line.
+      window.v_min_px = 0.45 * height;
+      const RowFit fit = fit_row_in_window(points, window, options);
+      if (!fit.ok) continue;
+      const double u_bottom = fit.u_at(v_max);
+      bool known = false;
+      for (double u : bottoms) known = known || std::abs(u - u_bottom) < half_width_px;
+      if (known) continue;
+      // Segment from the bottom edge (or the side it leaves by) up to the top-most inlier.
+      double v_lo = std::clamp(fit.v_min_px, 0.0, v_max), v_hi = v_max;
+      if (std::abs(fit.b) > 1e-12) {
+        double va = -fit.a_px / fit.b, vb = (u_max - fit.a_px) / fit.b;
+        if (va > vb) std::swap(va, vb);
+        v_lo = std::max(v_lo, va);
+        v_hi = std::min(v_hi, vb);
+      } else if (fit.a_px < 0.0 || fit.a_px > u_max) {
+        continue;
+      }
+      if (v_hi - v_lo < 1.0) continue;
+      RowLine row;
+      row.v0_px = v_hi;
+      row.u0_px = std::clamp(fit.u_at(v_hi), 0.0, u_max);
+      row.v1_px = v_lo;
+      row.u1_px = std::clamp(fit.u_at(v_lo), 0.0, u_max);
+      row.support = fit.inlier_count;
+      result.rows.push_back(row);
+      bottoms.push_back(u_bottom);
+    }
   }
-  if (v_hi - v_lo < 1.0) return result;
-  RowLine row;
-  row.v0_px = v_hi;
-  row.u0_px = std::clamp(fit.u_at(v_hi), 0.0, u_max);
-  row.v1_px = v_lo;
-  row.u1_px = std::clamp(fit.u_at(v_lo), 0.0, u_max);
-  row.support = fit.inlier_count;
-  result.rows.push_back(row);
-  result.tracked = 0;
+  // Left to right, then the tracked-row rule.
+  std::vector<std::size_t> order(result.rows.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t l, std::size_t r) { return bottoms[l] < bottoms[r]; });
+  std::vector<RowLine> sorted;
+  std::vector<double> sorted_bottoms;
+  for (std::size_t i : order) {
+    sorted.push_back(result.rows[i]);
+    sorted_bottoms.push_back(bottoms[i]);
+  }
+  result.rows = sorted;
+  result.tracked = tracked_by_bottom_crossing(sorted_bottoms, 0.5 * u_max);
   return result;
 }
 

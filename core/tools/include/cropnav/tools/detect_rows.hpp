@@ -32,8 +32,11 @@ ImageView view_of(const cv::Mat& image);
 double row_u_at(const RowLine& row, double v_px);
 
 /// The rows to report and the tracked one. Detectors that output rows are taken as they are;
-/// for plant-only detectors the tracked row is the robust row fit in a window centred in the
-/// image (half-width window_half_frac of the width), and it is the only row.
+/// for plant-only detectors every row is the core's robust row fit in a window (half-width
+/// window_half_frac of the width) over the lower 55 % of the frame, the windows placed every
+/// half-width across the bottom from the centre outwards (fits with bottom crossings closer
+/// than a half-width are one row), sorted left to right; the tracked row follows
+/// tracked_by_bottom_crossing.
 struct RowsResult {
   std::vector<RowLine> rows;
   int tracked = -1;
