@@ -88,20 +88,24 @@ TEST_CASE("cropnav detect writes the JSON-lines format and overlays", "[cli][det
     CHECK(std::stoi(m[5]) >= 0);
     CHECK(fs::exists(dir / det / "field.png"));
   }
-  // The tracked row of the hough detector is the centre row (bottom crossing 330 px).
-  const std::string line = slurp(dir / "hough.jsonl");
-  std::smatch m;
-  REQUIRE(std::regex_search(line, m, std::regex(R"("rows": \[(.*)\], "tracked": ([0-9]+))")));
-  std::vector<double> values;
-  const std::string rows = m[1];
-  const std::regex number(R"(-?[0-9]+\.[0-9]+)");
-  for (auto it = std::sregex_iterator(rows.begin(), rows.end(), number);
-       it != std::sregex_iterator(); ++it)
-    values.push_back(std::stod(it->str()));
-  const int tracked = std::stoi(m[2]);
-  REQUIRE(values.size() >= 4u * (tracked + 1));
-  CHECK(values[4 * tracked] == Approx(330.0).margin(3.0));       // u0: bottom end
-  CHECK(values[4 * tracked + 1] == Approx(479.0).margin(0.01));  // v0: the bottom edge
+  // Both report all 5 rows, and the tracked row is the centre row (bottom crossing 330 px).
+  for (const char* det : {"exg", "hough"}) {
+    INFO(det);
+    const std::string line = slurp(dir / (std::string(det) + ".jsonl"));
+    std::smatch m;
+    REQUIRE(std::regex_search(line, m, std::regex(R"("rows": \[(.*)\], "tracked": ([0-9]+))")));
+    std::vector<double> values;
+    const std::string rows = m[1];
+    const std::regex number(R"(-?[0-9]+\.[0-9]+)");
+    for (auto it = std::sregex_iterator(rows.begin(), rows.end(), number);
+         it != std::sregex_iterator(); ++it)
+      values.push_back(std::stod(it->str()));
+    CHECK(values.size() == 4u * 5u);
+    const int tracked = std::stoi(m[2]);
+    REQUIRE(values.size() >= 4u * (tracked + 1));
+    CHECK(values[4 * tracked] == Approx(330.0).margin(3.0));       // u0: bottom end
+    CHECK(values[4 * tracked + 1] == Approx(479.0).margin(0.01));  // v0: the bottom edge
+  }
 }
 
 TEST_CASE("cropnav detect: bad images are named, the others still processed", "[cli][detect]") {
@@ -149,7 +153,7 @@ TEST_CASE("cropnav detect: bad images are named, the others still processed", "[
   CHECK(got[0].find("\"image\": \"gray.png\", \"width\": 320, \"height\": 240, \"plants\": []") !=
         std::string::npos);
   CHECK(got[1].find("\"image\": \"alpha.png\"") != std::string::npos);
-  CHECK(got[1].find("\"tracked\": 0") != std::string::npos);
+  CHECK(std::regex_search(got[1], std::regex(R"("rows": \[\[.*\], "tracked": [0-9]+\})")));
   CHECK(got[2].find("\"image\": \"tiny.png\", \"width\": 1, \"height\": 1") != std::string::npos);
   CHECK(got[3].find("\"width\": 10000, \"height\": 10000, \"plants\": [[") != std::string::npos);
   CHECK(got[4].find("\"image\": \"good.png\"") != std::string::npos);
@@ -195,36 +199,60 @@ TEST_CASE("cropnav eval-rows: a missing ground-truth file is named, the rest sco
   CHECK(run_cropnav("eval-rows --detector hough --crbd " + q(dir), dir).exit_code == 2);
 }
 
-// The benchmark on all 40 CRBD photographs. The floors sit just under the measured numbers
+// The benchmark on the 120 CRBD photographs. The floors sit just under the measured numbers
 // (see detectors/README.md) so a regression fails the test.
-TEST_CASE("cropnav eval-rows on the 40 CRBD images", "[cli][eval][crbd]") {
+TEST_CASE("cropnav eval-rows on the 120 CRBD images", "[cli][eval][crbd]") {
   struct Floor {
     const char* detector;
-    double min_success_pct, max_mean_error, min_f1;
+    double min_success_pct, max_mean_error, min_f1, min_crda;
   };
-  for (const Floor& f : {Floor{"exg", 90.0, 0.10, 0.45}, Floor{"hough", 85.0, 0.10, 0.88}}) {
+  for (const Floor& f :
+       {Floor{"exg", 90.0, 0.07, 0.84, 0.54}, Floor{"hough", 92.0, 0.075, 0.87, 0.63}}) {
     const fs::path dir = fresh_dir(std::string("eval_crbd_") + f.detector);
     const Result r = run_cropnav(std::string("eval-rows --detector ") + f.detector + " --crbd " +
                                      q(crbd_dir()) + " --out " + q(dir / "out"),
                                  dir);
     INFO(r.out << r.err);
     REQUIRE(r.exit_code == 0);
-    CHECK(r.out.find("images: 40 (scored 40)") != std::string::npos);
+    CHECK(r.out.find("images: 120 (scored 120)") != std::string::npos);
     const double success =
-        summary_value(r.out, R"(success \(error < 0\.1000\): \d+/40 = ([0-9.]+) %)");
+        summary_value(r.out, R"(success \(error < 0\.1000\): \d+/120 = ([0-9.]+) %)");
     const double mean_error = summary_value(r.out, R"(spacing\): mean ([0-9.]+))");
     const double f1 = summary_value(r.out, R"(F1 ([0-9.]+))");
+    const double crda =
+        summary_value(r.out, R"(CRDA \(3 central rows, sigma 0\.1 spacing\): ([0-9.]+))");
     CHECK(success >= f.min_success_pct);
     CHECK(mean_error <= f.max_mean_error);
     CHECK(f1 >= f.min_f1);
-    // Per-image CSV (header + 40 rows) and 40 side-by-side overlays.
+    CHECK(crda >= f.min_crda);
+    // Both halves of the split are reported.
+    CHECK(std::regex_search(r.out, std::regex(R"(part dev: success \d+/60 )")));
+    CHECK(std::regex_search(r.out, std::regex(R"(part val: success \d+/60 )")));
+    // Per-image CSV (header + 120 rows) and 120 side-by-side overlays.
     std::istringstream csv(slurp(dir / "out" / "eval_rows.csv"));
     int lines = 0;
     for (std::string l; std::getline(csv, l);) ++lines;
-    CHECK(lines == 41);
+    CHECK(lines == 121);
     int overlays = 0;
     for (const auto& e : fs::directory_iterator(dir / "out" / "overlays"))
       overlays += e.is_regular_file();
-    CHECK(overlays == 40);
+    CHECK(overlays == 120);
   }
+}
+
+TEST_CASE("cropnav eval-rows --split selects the development or validation half",
+          "[cli][eval][crbd]") {
+  const fs::path dir = fresh_dir("eval_split");
+  for (const char* split : {"dev", "val"}) {
+    const Result r = run_cropnav(
+        std::string("eval-rows --detector exg --split ") + split + " --crbd " + q(crbd_dir()), dir);
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(r.out.find(std::string("split: ") + split + "\nimages: 60 (scored 60)") !=
+          std::string::npos);
+  }
+  const Result bad =
+      run_cropnav("eval-rows --detector exg --split test --crbd " + q(crbd_dir()), dir);
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.err.find("--split 'test'") != std::string::npos);
 }
