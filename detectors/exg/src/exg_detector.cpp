@@ -16,9 +16,11 @@ VegetationParams exg_defaults() {
 
 class ExgDetector final : public Detector {
  public:
-  ParamSpecs parameters() const override { return vegetation_param_specs(exg_defaults()); }
+  ParamSpecs parameters() const override { return specs_of(exg_defaults()); }
 
-  void configure(const ParamSet& params) override { params_ = vegetation_params_from(params); }
+  void configure(const ParamSet& params) override {
+    params_ = config_from<VegetationParams>(params);
+  }
 
   void detect(const ImageView& frame, const DetectOptions& options, Detections& out) override {
     out.clear();

@@ -188,43 +188,6 @@ void label_runs(const cv::Mat& mask, int band_px, VegetationScratch& s) {
 
 }  // namespace
 
-ParamSpecs vegetation_param_specs(const VegetationParams& d) {
-  return {
-      ParamSpec::Choice("form", "excess_green", {"excess_green", "normalized"},
-                        "ExG on raw levels (2G-R-B) or on chromatic coordinates (2g-r-b)"),
-      ParamSpec::OptionalDouble("threshold", "ExG", -510.0, 510.0,
-                                "fixed ExG threshold (-510..510 scale); absent: Otsu"),
-      ParamSpec::Double("min_threshold", d.min_threshold, "ExG", -510.0, 510.0,
-                        "lower bound on Otsu's threshold (keeps bare soil from being split)"),
-      ParamSpec::Int("open_px", d.open_px, 0, 31, "opening kernel size (removes specks), 0 = off"),
-      ParamSpec::Int("close_px", d.close_px, 0, 31,
-                     "closing kernel size (joins leaves of one plant), 0 = off"),
-      ParamSpec::Double("min_area_px", d.min_area_px, "px", 0.0, 1e7,
-                        "blobs and band pieces with fewer pixels are dropped"),
-      ParamSpec::Int(
-          "band_height_px", d.band_height_px, 0, 4096,
-          "blobs taller than twice this give one centre per band of this height, 0 = off"),
-      ParamSpec::Double("max_blob_width_frac", d.max_blob_width_frac, "", 0.01, 1.0,
-                        "pieces wider than this fraction of the frame width are dropped"),
-      ParamSpec::Int("max_process_width_px", d.max_process_width_px, 16, 100000,
-                     "frames wider than this are downscaled before processing"),
-  };
-}
-
-VegetationParams vegetation_params_from(const ParamSet& params) {
-  VegetationParams p;
-  p.form = params.get_string("form") == "normalized" ? ExgForm::kNormalized : ExgForm::kExcessGreen;
-  p.fixed_threshold = params.get_optional_double("threshold");
-  p.min_threshold = params.get_double("min_threshold");
-  p.open_px = static_cast<int>(params.get_int("open_px"));
-  p.close_px = static_cast<int>(params.get_int("close_px"));
-  p.min_area_px = params.get_double("min_area_px");
-  p.band_height_px = static_cast<int>(params.get_int("band_height_px"));
-  p.max_blob_width_frac = params.get_double("max_blob_width_frac");
-  p.max_process_width_px = static_cast<int>(params.get_int("max_process_width_px"));
-  return p;
-}
-
 cv::Mat wrap_color_view(const ImageView& frame) {
   if (frame.empty() || frame.format == PixelFormat::kGray8) return {};
   const long min_stride = 3L * frame.width;

@@ -52,6 +52,56 @@ struct HoughParams {
   double line_top_frac = 0.5;       // a bent lattice row is reported as its line fit below this
   int lattice_starts = 8;           // pencils (coarse local maxima) tried as lattice starts
   std::string row_points = "runs";  // refit on mask runs or on plant centres
+
+  template <class V>
+  void visit(V& v) {
+    v.field("roi_top_frac", roi_top_frac, Unit{""}, Range{0.0, 0.9},
+            "plants above this fraction of the height do not vote");
+    v.field("bin_frac", bin_frac, Unit{""}, Range{1e-3, 0.1},
+            "accumulator bin of the bottom crossing, fraction of width");
+    v.field("min_spacing_frac", min_spacing_frac, Unit{""}, Range{0.01, 1.0},
+            "smallest row spacing at the bottom edge, fraction of width");
+    v.field("max_spacing_frac", max_spacing_frac, Unit{""}, Range{0.01, 2.0},
+            "largest row spacing at the bottom edge, fraction of width");
+    v.field("min_beta", min_beta, Unit{""}, Range{0.0, 1.0},
+            "pencil search: smallest top/bottom spacing ratio");
+    v.field("max_beta", max_beta, Unit{""}, Range{0.0, 1.5},
+            "pencil search: largest top/bottom spacing ratio");
+    v.field("max_rows", max_rows, Unit{""}, Range{1, 64}, "most rows reported");
+    v.field("min_support", min_support, Unit{""}, Range{1, 1000},
+            "plants (lattice: runs) a row needs to be reported");
+    v.field("tooth_frac", tooth_frac, Unit{""}, Range{0.05, 0.5},
+            "points within this fraction of the spacing join a row");
+    v.field("fit_max_angle_deg", fit_max_angle_deg, Unit{"deg"}, Range{0.0, 90.0},
+            "robust refit kept only within this angle of the pencil");
+    v.field("row_fit", row_fit, {"lattice", "ransac", "huber", "pencil"},
+            "refit: joint lattice of all rows, per-row robust fit method, or the pencil line");
+    v.field("lattice_top_frac", lattice_top_frac, Unit{""}, Range{0.0, 0.9},
+            "lattice fit: mask runs above this fraction of the height are ignored");
+    v.field("min_row_frac", min_row_frac, Unit{""}, Range{0.0, 1.0},
+            "lattice: a row needs this share of the strongest row's mass");
+    v.field("bend_prior", bend_prior, Unit{""}, Range{0.0, 1e6},
+            "lattice: prior weight (of the data's) holding rows straight");
+    v.field("lattice_starts", lattice_starts, Unit{""}, Range{1, 20},
+            "lattice: pencils (strongest coarse maxima) tried as starts");
+    v.field("line_top_frac", line_top_frac, Unit{""}, Range{0.0, 0.95},
+            "lattice: a bent row is reported as its least-squares line from this fraction of "
+            "the height down");
+    v.field("row_points", row_points, {"plants", "runs"},
+            "points of the refit: plant centres, or mask run centres");
+  }
+};
+
+// Every parameter of the plugin: the shared segmentation's, then the row finder's (one flat
+// namespace, as the names do not overlap).
+struct HoughConfig {
+  exg::VegetationParams vegetation;
+  HoughParams hough;
+  template <class V>
+  void visit(V& v) {
+    vegetation.visit(v);
+    hough.visit(v);
+  }
 };
 
 struct Vote {
@@ -80,70 +130,12 @@ struct Histogram {
 
 class HoughDetector final : public Detector {
  public:
-  ParamSpecs parameters() const override {
-    ParamSpecs specs = exg::vegetation_param_specs();
-    const HoughParams d;
-    specs.push_back(ParamSpec::Double("roi_top_frac", d.roi_top_frac, "", 0.0, 0.9,
-                                      "plants above this fraction of the height do not vote"));
-    specs.push_back(ParamSpec::Double("bin_frac", d.bin_frac, "", 1e-3, 0.1,
-                                      "accumulator bin of the bottom crossing, fraction of width"));
-    specs.push_back(
-        ParamSpec::Double("min_spacing_frac", d.min_spacing_frac, "", 0.01, 1.0,
-                          "smallest row spacing at the bottom edge, fraction of width"));
-    specs.push_back(ParamSpec::Double("max_spacing_frac", d.max_spacing_frac, "", 0.01, 2.0,
-                                      "largest row spacing at the bottom edge, fraction of width"));
-    specs.push_back(ParamSpec::Double("min_beta", d.min_beta, "", 0.0, 1.0,
-                                      "pencil search: smallest top/bottom spacing ratio"));
-    specs.push_back(ParamSpec::Double("max_beta", d.max_beta, "", 0.0, 1.5,
-                                      "pencil search: largest top/bottom spacing ratio"));
-    specs.push_back(ParamSpec::Int("max_rows", d.max_rows, 1, 64, "most rows reported"));
-    specs.push_back(
-        ParamSpec::Int("min_support", d.min_support, 1, 1000, "plants a row needs to be reported"));
-    specs.push_back(ParamSpec::Double("tooth_frac", d.tooth_frac, "", 0.05, 0.5,
-                                      "plants within this fraction of the spacing join a row"));
-    specs.push_back(ParamSpec::Double("fit_max_angle_deg", d.fit_max_angle_deg, "deg", 0.0, 90.0,
-                                      "robust refit kept only within this angle of the pencil"));
-    specs.push_back(ParamSpec::Choice(
-        "row_fit", d.row_fit, {"lattice", "ransac", "huber", "pencil"},
-        "refit: joint lattice of all rows, per-row robust fit method, or the pencil line"));
-    specs.push_back(ParamSpec::Double("lattice_top_frac", d.lattice_top_frac, "", 0.0, 0.9,
-                                      "lattice fit: mask runs above this fraction of the height "
-                                      "are ignored"));
-    specs.push_back(ParamSpec::Double("min_row_frac", d.min_row_frac, "", 0.0, 1.0,
-                                      "lattice: a row needs this share of the strongest row's "
-                                      "mass"));
-    specs.push_back(
-        ParamSpec::Double("bend_prior", d.bend_prior, "", 0.0, 1e6,
-                          "lattice: prior weight (of the data's) holding rows straight"));
-    specs.push_back(ParamSpec::Int("lattice_starts", d.lattice_starts, 1, 20,
-                                   "lattice: pencils (strongest coarse maxima) tried as starts"));
-    specs.push_back(ParamSpec::Double("line_top_frac", d.line_top_frac, "", 0.0, 0.95,
-                                      "lattice: a bent row is reported as its least-squares line "
-                                      "from this fraction of the height down"));
-    specs.push_back(ParamSpec::Choice("row_points", d.row_points, {"plants", "runs"},
-                                      "points of the refit: plant centres, or mask run centres"));
-    return specs;
-  }
+  ParamSpecs parameters() const override { return specs_of(HoughConfig{}); }
 
   void configure(const ParamSet& params) override {
-    veg_ = exg::vegetation_params_from(params);
-    p_.roi_top_frac = params.get_double("roi_top_frac");
-    p_.bin_frac = params.get_double("bin_frac");
-    p_.min_spacing_frac = params.get_double("min_spacing_frac");
-    p_.max_spacing_frac = params.get_double("max_spacing_frac");
-    p_.min_beta = params.get_double("min_beta");
-    p_.max_beta = params.get_double("max_beta");
-    p_.max_rows = static_cast<int>(params.get_int("max_rows"));
-    p_.min_support = static_cast<int>(params.get_int("min_support"));
-    p_.tooth_frac = params.get_double("tooth_frac");
-    p_.fit_max_angle_deg = params.get_double("fit_max_angle_deg");
-    p_.row_fit = params.get_string("row_fit");
-    p_.row_points = params.get_string("row_points");
-    p_.lattice_top_frac = params.get_double("lattice_top_frac");
-    p_.min_row_frac = params.get_double("min_row_frac");
-    p_.bend_prior = params.get_double("bend_prior");
-    p_.line_top_frac = params.get_double("line_top_frac");
-    p_.lattice_starts = static_cast<int>(params.get_int("lattice_starts"));
+    const HoughConfig c = config_from<HoughConfig>(params);
+    veg_ = c.vegetation;
+    p_ = c.hough;
     if (p_.max_spacing_frac < p_.min_spacing_frac)
       throw std::invalid_argument("hough: max_spacing_frac must be >= min_spacing_frac");
     if (p_.max_beta < p_.min_beta)

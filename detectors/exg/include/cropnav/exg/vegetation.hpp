@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/params.hpp"
 #include "cropnav/core/types.hpp"
 
@@ -33,13 +34,34 @@ struct VegetationParams {
   int band_height_px = 16;
   double max_blob_width_frac = 0.3;  // pieces wider than this fraction of the frame are dropped
   int max_process_width_px = 1280;   // wider frames are downscaled first (results scaled back)
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("form", form,
+             Choices<ExgForm>{{"excess_green", ExgForm::kExcessGreen},
+                              {"normalized", ExgForm::kNormalized}},
+             "ExG on raw levels (2G-R-B) or on chromatic coordinates (2g-r-b)");
+    v.field("threshold", fixed_threshold, Unit{"ExG"}, Range{-510.0, 510.0},
+            "fixed ExG threshold (-510..510 scale); absent: Otsu");
+    v.field("min_threshold", min_threshold, Unit{"ExG"}, Range{-510.0, 510.0},
+            "lower bound on Otsu's threshold (keeps bare soil from being split)");
+    v.field("open_px", open_px, Unit{"px"}, Range{0, 31},
+            "opening kernel size (removes specks), 0 = off");
+    v.field("close_px", close_px, Unit{"px"}, Range{0, 31},
+            "closing kernel size (joins leaves of one plant), 0 = off");
+    v.field("min_area_px", min_area_px, Unit{"px"}, Range{0.0, 1e7},
+            "blobs and band pieces with fewer pixels are dropped");
+    v.field("band_height_px", band_height_px, Unit{"px"}, Range{0, 4096},
+            "blobs taller than twice this give one centre per band of this height, 0 = off");
+    v.field("max_blob_width_frac", max_blob_width_frac, Unit{""}, Range{0.01, 1.0},
+            "pieces wider than this fraction of the frame width are dropped");
+    v.field("max_process_width_px", max_process_width_px, Unit{"px"}, Range{16, 100000},
+            "frames wider than this are downscaled before processing");
+  }
 };
 
-/// Declarations of the parameters above, shared by both plugins (same names); `defaults`
-/// gives each plugin's defaults.
-ParamSpecs vegetation_param_specs(const VegetationParams& defaults = {});
-/// Reads the parameters declared by vegetation_param_specs().
-VegetationParams vegetation_params_from(const ParamSet& params);
+// The parameters above are declared once, in VegetationParams::visit, and shared by both
+// plugins (same names): specs_of(defaults) and config_from<VegetationParams>(params).
 
 /// One horizontal run of mask pixels [x0, x1) on row y, and the blob it belongs to.
 struct Run {
