@@ -13,6 +13,45 @@ namespace po = boost::program_options;
 namespace cropnav::cli {
 namespace {
 
+// Runs the detector on one image: a JSON line (when json is open), an overlay (unless
+// overlay_dir is empty) and a line on stdout. False when the image or its overlay failed.
+bool detect_one(Detector& detector, const std::string& path, const DetectOptions& options,
+                const std::string& overlay_dir, std::ofstream& json) {
+  cv::Mat image;
+  std::string error;
+  if (!tools::load_frame(path, image, error)) {
+    std::cerr << "cropnav detect: error: image '" << path << "': " << error << "\n";
+    return false;
+  }
+  if (image.channels() == 1)
+    std::cerr << "cropnav detect: warning: image '" << path
+              << "' is grayscale: colour-based detectors find nothing in it\n";
+  Detections det;
+  detector.detect(tools::view_of(image), options, det);
+  const tools::RowsResult rows = tools::rows_for(det, image.cols, image.rows);
+  if (json)
+    json << tools::detection_json(tools::file_name_of(path), image.cols, image.rows, det, rows)
+         << "\n";
+  bool ok = true;
+  if (!overlay_dir.empty()) {
+    const std::string out_path =
+        (std::filesystem::path(overlay_dir) / (tools::stem_of(path) + ".png")).string();
+    bool written = false;
+    try {
+      written = cv::imwrite(out_path, tools::draw_detection(image, det, rows));
+    } catch (const cv::Exception&) {
+      written = false;
+    }
+    if (!written) {
+      std::cerr << "cropnav detect: error: cannot write overlay '" << out_path << "'\n";
+      ok = false;
+    }
+  }
+  std::cout << tools::file_name_of(path) << ": " << det.plants.size() << " plants, "
+            << rows.rows.size() << " rows, tracked " << rows.tracked << "\n";
+  return ok;
+}
+
 int run_detect(const std::vector<std::string>& args) {
   po::options_description options("options");
   std::string detector_name, library, json_path, overlay_dir;
@@ -55,42 +94,10 @@ int run_detect(const std::vector<std::string>& args) {
     }
 
     int failed = 0;
-    Detections det;
     DetectOptions detect_options;
     detect_options.want_mask = !overlay_dir.empty();
-    for (const std::string& path : images) {
-      cv::Mat image;
-      std::string error;
-      if (!tools::load_frame(path, image, error)) {
-        std::cerr << "cropnav detect: error: image '" << path << "': " << error << "\n";
-        ++failed;
-        continue;
-      }
-      if (image.channels() == 1)
-        std::cerr << "cropnav detect: warning: image '" << path
-                  << "' is grayscale: colour-based detectors find nothing in it\n";
-      detector->detect(tools::view_of(image), detect_options, det);
-      const tools::RowsResult rows = tools::rows_for(det, image.cols, image.rows);
-      if (json)
-        json << tools::detection_json(tools::file_name_of(path), image.cols, image.rows, det, rows)
-             << "\n";
-      if (!overlay_dir.empty()) {
-        const std::string out_path =
-            (std::filesystem::path(overlay_dir) / (tools::stem_of(path) + ".png")).string();
-        bool written = false;
-        try {
-          written = cv::imwrite(out_path, tools::draw_detection(image, det, rows));
-        } catch (const cv::Exception&) {
-          written = false;
-        }
-        if (!written) {
-          std::cerr << "cropnav detect: error: cannot write overlay '" << out_path << "'\n";
-          ++failed;
-        }
-      }
-      std::cout << tools::file_name_of(path) << ": " << det.plants.size() << " plants, "
-                << rows.rows.size() << " rows, tracked " << rows.tracked << "\n";
-    }
+    for (const std::string& path : images)
+      failed += detect_one(*detector, path, detect_options, overlay_dir, json) ? 0 : 1;
     if (json) {
       json.flush();
       if (!json) throw std::runtime_error("error writing --json file '" + json_path + "'");

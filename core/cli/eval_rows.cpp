@@ -86,6 +86,49 @@ void write_csv(std::ostream& csv, const std::vector<ImageRecord>& records) {
   }
 }
 
+// Runs the detector on one image and scores it (an overlay into overlay_dir unless empty);
+// problems counts what went wrong (each also reported on stderr).
+ImageRecord score_image(Detector& detector, const fs::path& path, const fs::path& gt_dir,
+                        const fs::path& overlay_dir, int& problems) {
+  ImageRecord record;
+  record.name = path.filename().string();
+  cv::Mat image;
+  std::string error;
+  if (!tools::load_frame(path.string(), image, error)) {
+    std::cerr << "cropnav eval-rows: error: image '" << path.string() << "': " << error << "\n";
+    record.status = "unreadable image";
+    ++problems;
+    return record;
+  }
+  record.width = image.cols;
+  record.height = image.rows;
+  CrbdGroundTruth gt;
+  const std::string gt_path = (gt_dir / (path.stem().string() + ".crp")).string();
+  if (!tools::read_crp(gt_path, image.cols, image.rows, gt, error)) {
+    std::cerr << "cropnav eval-rows: error: ground truth '" << gt_path << "': " << error
+              << " (image " << record.name << " not scored)\n";
+    record.status = "no ground truth";
+    ++problems;
+    return record;
+  }
+  Detections det;
+  DetectOptions detect_options;
+  detect_options.want_mask = !overlay_dir.empty();
+  detector.detect(tools::view_of(image), detect_options, det);
+  const tools::RowsResult rows = tools::rows_for(det, image.cols, image.rows);
+  record.plants = static_cast<int>(det.plants.size());
+  record.evaluated = true;
+  record.score = tools::score_crbd_image(gt, rows);
+  if (!overlay_dir.empty()) {
+    const std::string overlay = (overlay_dir / (path.stem().string() + ".png")).string();
+    if (!cv::imwrite(overlay, tools::draw_crbd_overlay(image, gt, record.score, det, rows))) {
+      std::cerr << "cropnav eval-rows: error: cannot write '" << overlay << "'\n";
+      ++problems;
+    }
+  }
+  return record;
+}
+
 int run_eval_rows(const std::vector<std::string>& args) {
   po::options_description options("options");
   std::string detector_name, library, crbd_dir, out_dir, split_text = "all";
@@ -129,54 +172,14 @@ int run_eval_rows(const std::vector<std::string>& args) {
         throw std::runtime_error("cannot create '" + overlay_dir.string() + "': " + ec.message());
     }
 
-    const tools::CrbdScoreOptions score_options;
     std::vector<ImageRecord> records;
-    Detections det;
-    DetectOptions detect_options;
-    detect_options.want_mask = !out_dir.empty();
     int problems = 0;
-    for (const std::string& path_text : images) {
-      const fs::path path(path_text);
-      ImageRecord record;
-      record.name = path.filename().string();
-      cv::Mat image;
-      std::string error;
-      if (!tools::load_frame(path.string(), image, error)) {
-        std::cerr << "cropnav eval-rows: error: image '" << path.string() << "': " << error << "\n";
-        record.status = "unreadable image";
-        ++problems;
-        records.push_back(record);
-        continue;
-      }
-      record.width = image.cols;
-      record.height = image.rows;
-      CrbdGroundTruth gt;
-      const std::string gt_path = (gt_dir / (path.stem().string() + ".crp")).string();
-      if (!tools::read_crp(gt_path, image.cols, image.rows, gt, error)) {
-        std::cerr << "cropnav eval-rows: error: ground truth '" << gt_path << "': " << error
-                  << " (image " << record.name << " not scored)\n";
-        record.status = "no ground truth";
-        ++problems;
-        records.push_back(record);
-        continue;
-      }
-      detector->detect(tools::view_of(image), detect_options, det);
-      const tools::RowsResult rows = tools::rows_for(det, image.cols, image.rows);
-      record.plants = static_cast<int>(det.plants.size());
-      record.evaluated = true;
-      record.score = tools::score_crbd_image(gt, rows, score_options);
-      if (!out_dir.empty()) {
-        const std::string overlay = (overlay_dir / (path.stem().string() + ".png")).string();
-        if (!cv::imwrite(overlay, tools::draw_crbd_overlay(image, gt, record.score, det, rows))) {
-          std::cerr << "cropnav eval-rows: error: cannot write '" << overlay << "'\n";
-          ++problems;
-        }
-      }
-      records.push_back(record);
-    }
+    for (const std::string& path : images)
+      records.push_back(score_image(*detector, path, gt_dir, overlay_dir, problems));
 
     std::ostringstream summary;
-    print_summary(summary, detector_name, split_text, records, score_options.success_error);
+    print_summary(summary, detector_name, split_text, records,
+                  tools::CrbdScoreOptions{}.success_error);
     std::cout << summary.str();
     if (!out_dir.empty()) {
       std::ofstream csv(fs::path(out_dir) / "eval_rows.csv");
