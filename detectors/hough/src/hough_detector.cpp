@@ -17,8 +17,11 @@
 //    (spurious lines from weeds or merged blobs between the rows are rejected).
 //    Only plants in the lower part of the frame vote (roi_top_frac): near the horizon rows
 //    merge into one blob and curved rows bend away from any line.
-// 4. Each row is refined with the core's robust row fit on the plants assigned to it, kept
-//    when it agrees with the pencil line (else the pencil line is used).
+// 4. All rows are fitted at once as one lattice (lattice.hpp: shared vanishing point, even
+//    spacing, a common bend) on the mask's run centres, started from the strongest few
+//    pencils; the start whose fit puts the most run mass on its rows and the least between
+//    them wins. The older per-row refit (the core's robust row fit on each tooth's points,
+//    kept when it agrees with the pencil line) remains as a choice and as the fallback.
 #include <algorithm>
 #include <climits>
 #include <cmath>
