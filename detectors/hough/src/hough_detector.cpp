@@ -17,16 +17,22 @@
 //    (spurious lines from weeds or merged blobs between the rows are rejected).
 //    Only plants in the lower part of the frame vote (roi_top_frac): near the horizon rows
 //    merge into one blob and curved rows bend away from any line.
-// 4. Each row is refined with the core's robust row fit on the plants assigned to it, kept
-//    when it agrees with the pencil line (else the pencil line is used).
+// 4. All rows are fitted at once as one lattice (lattice.hpp: shared vanishing point, even
+//    spacing, a common bend) on the mask's run centres, started from the strongest few
+//    pencils; the start whose fit puts the most run mass on its rows and the least between
+//    them wins. The older per-row refit (the core's robust row fit on each tooth's points,
+//    kept when it agrees with the pencil line) remains as a choice and as the fallback.
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <string>
 
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/core/row_fit.hpp"
 #include "cropnav/exg/vegetation.hpp"
+#include "cropnav/hough/lattice.hpp"
 
 namespace cropnav::hough {
 namespace {
@@ -42,8 +48,63 @@ struct HoughParams {
   int min_support = 3;              // plants a row needs
   double tooth_frac = 0.25;         // plants within this fraction of the spacing join a row
   double fit_max_angle_deg = 6.0;   // a robust refit further than this from the pencil is dropped
-  std::string row_fit = "ransac";   // ransac, huber, or pencil (no refit)
+  std::string row_fit = "lattice";  // lattice (joint model), ransac, huber, or pencil (no refit)
+  double lattice_top_frac = 0.2;    // mask runs above this fraction of the height are not fitted
+  double min_row_frac = 0.15;       // a lattice row needs this share of the strongest row's mass
+  double bend_prior = 0.01;         // lattice: prior weight holding the rows straight
+  double line_top_frac = 0.5;       // a bent lattice row is reported as its line fit below this
+  int lattice_starts = 8;           // pencils (coarse local maxima) tried as lattice starts
   std::string row_points = "runs";  // refit on mask runs or on plant centres
+
+  template <class V>
+  void visit(V& v) {
+    v.field("roi_top_frac", roi_top_frac, Unit{""}, Range{0.0, 0.9},
+            "plants above this fraction of the height do not vote");
+    v.field("bin_frac", bin_frac, Unit{""}, Range{1e-3, 0.1},
+            "accumulator bin of the bottom crossing, fraction of width");
+    v.field("min_spacing_frac", min_spacing_frac, Unit{""}, Range{0.01, 1.0},
+            "smallest row spacing at the bottom edge, fraction of width");
+    v.field("max_spacing_frac", max_spacing_frac, Unit{""}, Range{0.01, 2.0},
+            "largest row spacing at the bottom edge, fraction of width");
+    v.field("min_beta", min_beta, Unit{""}, Range{0.0, 1.0},
+            "pencil search: smallest top/bottom spacing ratio");
+    v.field("max_beta", max_beta, Unit{""}, Range{0.0, 1.5},
+            "pencil search: largest top/bottom spacing ratio");
+    v.field("max_rows", max_rows, Unit{""}, Range{1, 64}, "most rows reported");
+    v.field("min_support", min_support, Unit{""}, Range{1, 1000},
+            "plants (lattice: runs) a row needs to be reported");
+    v.field("tooth_frac", tooth_frac, Unit{""}, Range{0.05, 0.5},
+            "points within this fraction of the spacing join a row");
+    v.field("fit_max_angle_deg", fit_max_angle_deg, Unit{"deg"}, Range{0.0, 90.0},
+            "robust refit kept only within this angle of the pencil");
+    v.field("row_fit", row_fit, {"lattice", "ransac", "huber", "pencil"},
+            "refit: joint lattice of all rows, per-row robust fit method, or the pencil line");
+    v.field("lattice_top_frac", lattice_top_frac, Unit{""}, Range{0.0, 0.9},
+            "lattice fit: mask runs above this fraction of the height are ignored");
+    v.field("min_row_frac", min_row_frac, Unit{""}, Range{0.0, 1.0},
+            "lattice: a row needs this share of the strongest row's mass");
+    v.field("bend_prior", bend_prior, Unit{""}, Range{0.0, 1e6},
+            "lattice: prior weight (of the data's) holding rows straight");
+    v.field("lattice_starts", lattice_starts, Unit{""}, Range{1, 20},
+            "lattice: pencils (strongest coarse maxima) tried as starts");
+    v.field("line_top_frac", line_top_frac, Unit{""}, Range{0.0, 0.95},
+            "lattice: a bent row is reported as its least-squares line from this fraction of "
+            "the height down");
+    v.field("row_points", row_points, {"plants", "runs"},
+            "points of the refit: plant centres, or mask run centres");
+  }
+};
+
+// Every parameter of the plugin: the shared segmentation's, then the row finder's (one flat
+// namespace, as the names do not overlap).
+struct HoughConfig {
+  exg::VegetationParams vegetation;
+  HoughParams hough;
+  template <class V>
+  void visit(V& v) {
+    vegetation.visit(v);
+    hough.visit(v);
+  }
 };
 
 struct Vote {
@@ -67,60 +128,17 @@ struct Histogram {
     h[i] += w * (1.0 - f);
     h[i + 1] += w * f;
   }
-  double energy() const {
-    double e = 0.0;
-    for (double x : h) e += x * x;
-    return e;
-  }
   double centre(int i) const { return lo + (i + 0.5) * bin; }
 };
 
 class HoughDetector final : public Detector {
  public:
-  ParamSpecs parameters() const override {
-    ParamSpecs specs = exg::vegetation_param_specs();
-    const HoughParams d;
-    specs.push_back(ParamSpec::Double("roi_top_frac", d.roi_top_frac, "", 0.0, 0.9,
-                                      "plants above this fraction of the height do not vote"));
-    specs.push_back(ParamSpec::Double("bin_frac", d.bin_frac, "", 1e-3, 0.1,
-                                      "accumulator bin of the bottom crossing, fraction of width"));
-    specs.push_back(
-        ParamSpec::Double("min_spacing_frac", d.min_spacing_frac, "", 0.01, 1.0,
-                          "smallest row spacing at the bottom edge, fraction of width"));
-    specs.push_back(ParamSpec::Double("max_spacing_frac", d.max_spacing_frac, "", 0.01, 2.0,
-                                      "largest row spacing at the bottom edge, fraction of width"));
-    specs.push_back(ParamSpec::Double("min_beta", d.min_beta, "", 0.0, 1.0,
-                                      "pencil search: smallest top/bottom spacing ratio"));
-    specs.push_back(ParamSpec::Double("max_beta", d.max_beta, "", 0.0, 1.5,
-                                      "pencil search: largest top/bottom spacing ratio"));
-    specs.push_back(ParamSpec::Int("max_rows", d.max_rows, 1, 64, "most rows reported"));
-    specs.push_back(
-        ParamSpec::Int("min_support", d.min_support, 1, 1000, "plants a row needs to be reported"));
-    specs.push_back(ParamSpec::Double("tooth_frac", d.tooth_frac, "", 0.05, 0.5,
-                                      "plants within this fraction of the spacing join a row"));
-    specs.push_back(ParamSpec::Double("fit_max_angle_deg", d.fit_max_angle_deg, "deg", 0.0, 90.0,
-                                      "robust refit kept only within this angle of the pencil"));
-    specs.push_back(ParamSpec::Choice("row_fit", d.row_fit, {"ransac", "huber", "pencil"},
-                                      "refit of each row: robust fit method, or the pencil line"));
-    specs.push_back(ParamSpec::Choice("row_points", d.row_points, {"plants", "runs"},
-                                      "points of the refit: plant centres, or mask run centres"));
-    return specs;
-  }
+  ParamSpecs parameters() const override { return specs_of(HoughConfig{}); }
 
   void configure(const ParamSet& params) override {
-    veg_ = exg::vegetation_params_from(params);
-    p_.roi_top_frac = params.get_double("roi_top_frac");
-    p_.bin_frac = params.get_double("bin_frac");
-    p_.min_spacing_frac = params.get_double("min_spacing_frac");
-    p_.max_spacing_frac = params.get_double("max_spacing_frac");
-    p_.min_beta = params.get_double("min_beta");
-    p_.max_beta = params.get_double("max_beta");
-    p_.max_rows = static_cast<int>(params.get_int("max_rows"));
-    p_.min_support = static_cast<int>(params.get_int("min_support"));
-    p_.tooth_frac = params.get_double("tooth_frac");
-    p_.fit_max_angle_deg = params.get_double("fit_max_angle_deg");
-    p_.row_fit = params.get_string("row_fit");
-    p_.row_points = params.get_string("row_points");
+    const HoughConfig c = config_from<HoughConfig>(params);
+    veg_ = c.vegetation;
+    p_ = c.hough;
     if (p_.max_spacing_frac < p_.min_spacing_frac)
       throw std::invalid_argument("hough: max_spacing_frac must be >= min_spacing_frac");
     if (p_.max_beta < p_.min_beta)
@@ -134,6 +152,7 @@ class HoughDetector final : public Detector {
     out.plants = veg_result_.plants;
     if (options.want_mask && !frame.empty())
       exg::export_mask(veg_result_.mask, frame.width, frame.height, out);
+    veg_width_ = frame.width;
     if (!image.empty() && frame.height >= 8 && frame.width >= 8)
       find_rows(frame.width, frame.height, out);
   }
@@ -144,10 +163,33 @@ class HoughDetector final : public Detector {
     return (p.u - p.t * alpha) / (1.0 - p.t * (1.0 - beta));
   }
 
+  // Sharpness (sum of squared bins) of the pencil's bottom-crossing histogram. Only the bins
+  // the votes touch are summed and cleared, so a search step costs O(votes), not O(bins).
   double pencil_energy(double alpha, double beta, double bin) {
+    const int n = static_cast<int>(std::ceil(span_ / bin));
+    if (static_cast<int>(sparse_.size()) < n) sparse_.assign(static_cast<std::size_t>(n), 0.0);
+    touched_.clear();
+    for (const Vote& p : votes_) {
+      const double x = (bottom_crossing(p, alpha, beta) - lo_) / bin - 0.5;
+      if (!(x >= 0.0) || x >= n - 1.0) continue;
+      const int i = static_cast<int>(x);
+      const double f = x - i;
+      sparse_[i] += p.w * (1.0 - f);
+      sparse_[i + 1] += p.w * f;
+      touched_.push_back(i);
+    }
+    double e = 0.0;
+    for (int i : touched_) {
+      e += sparse_[i] * sparse_[i] + sparse_[i + 1] * sparse_[i + 1];
+      sparse_[i] = sparse_[i + 1] = 0.0;
+    }
+    return e;
+  }
+
+  // The full histogram of a pencil (for the comb).
+  void pencil_histogram(double alpha, double beta, double bin) {
     hist_.reset(lo_, bin, static_cast<int>(std::ceil(span_ / bin)));
     for (const Vote& p : votes_) hist_.add(bottom_crossing(p, alpha, beta), p.w);
-    return hist_.energy();
   }
 
   void find_rows(int width, int height, Detections& out) {
@@ -164,64 +206,81 @@ class HoughDetector final : public Detector {
     lo_ = -3.0 * w;
     span_ = 7.0 * w;
 
-    // Coarse to fine search of the pencil. alpha in [-w, 2w] covers any vanishing point whose
-    // pencil can hold a row crossing the bottom edge inside the frame.
-    double best_a = 0.5 * w * (1.0 - 0.5 * (p_.min_beta + p_.max_beta));
-    double best_b = 0.5 * (p_.min_beta + p_.max_beta);
-    double best_e = -1.0;
-    {
-      const int na = 31, nb = 21;
-      const double bin = w / 32.0;
-      for (int ib = 0; ib < nb; ++ib) {
-        const double beta = p_.min_beta + (p_.max_beta - p_.min_beta) * ib / (nb - 1);
-        for (int ia = 0; ia < na; ++ia) {
-          const double alpha = -w + 3.0 * w * ia / (na - 1);
-          const double e = pencil_energy(alpha, beta, bin);
-          if (e > best_e) {
-            best_e = e;
-            best_a = alpha;
-            best_b = beta;
-          }
-        }
+    // Coarse search of the pencil. alpha in [-w, 2w] covers any vanishing point whose pencil
+    // can hold a row crossing the bottom edge inside the frame.
+    const int na = 31, nb = 21;
+    grid_.assign(static_cast<std::size_t>(na * nb), 0.0);
+    for (int ib = 0; ib < nb; ++ib) {
+      const double beta = p_.min_beta + (p_.max_beta - p_.min_beta) * ib / (nb - 1);
+      for (int ia = 0; ia < na; ++ia) {
+        const double alpha = -w + 3.0 * w * ia / (na - 1);
+        grid_[ib * na + ia] = pencil_energy(alpha, beta, w / 32.0);
       }
     }
-    double step_a = 3.0 * w / 30.0, step_b = (p_.max_beta - p_.min_beta) / 20.0;
-    for (int level = 0; level < 3; ++level) {
-      const double bin = std::max(p_.bin_frac * w, w / (32.0 * std::pow(2.0, level + 1)));
-      const double ca = best_a, cb = best_b;
-      best_e = -1.0;
-      for (int ib = -3; ib <= 3; ++ib) {
-        const double beta = std::clamp(cb + step_b * ib / 3.0, p_.min_beta, p_.max_beta);
-        for (int ia = -3; ia <= 3; ++ia) {
-          const double alpha = ca + step_a * ia / 3.0;
-          const double e = pencil_energy(alpha, beta, bin);
-          if (e > best_e) {
-            best_e = e;
-            best_a = alpha;
-            best_b = beta;
+    // Starts: the local maxima of the coarse grid (8 neighbours), strongest first.
+    std::vector<std::pair<double, int>> maxima;
+    for (int ib = 0; ib < nb; ++ib)
+      for (int ia = 0; ia < na; ++ia) {
+        const double e = grid_[ib * na + ia];
+        bool is_max = e > 0.0;
+        for (int db = -1; db <= 1 && is_max; ++db)
+          for (int da = -1; da <= 1 && is_max; ++da) {
+            const int jb = ib + db, ja = ia + da;
+            if ((db || da) && jb >= 0 && jb < nb && ja >= 0 && ja < na) {
+              const double f = grid_[jb * na + ja];
+              // Plateaus: only the first cell in scan order counts.
+              is_max = f < e || (f == e && jb * na + ja > ib * na + ia);
+            }
           }
-        }
+        if (is_max) maxima.emplace_back(e, ib * na + ia);
       }
-      step_a /= 3.0;
-      step_b /= 3.0;
+    if (maxima.empty()) return;
+    std::stable_sort(maxima.begin(), maxima.end(),
+                     [](const auto& l, const auto& r) { return l.first > r.first; });
+    const int starts = p_.row_fit == "lattice" ? p_.lattice_starts : 1;
+    if (static_cast<int>(maxima.size()) > starts) maxima.resize(static_cast<std::size_t>(starts));
+
+    score_points_.clear();
+    bool have_lattice = false;
+    double best_score = -std::numeric_limits<double>::infinity();
+    Lattice best_model;
+    double best_a = 0.0, best_b = 0.0, best_spacing = 0.0;
+    std::vector<double> best_teeth;
+    for (const auto& [energy, cell] : maxima) {
+      double alpha = -w + 3.0 * w * (cell % na) / (na - 1);
+      double beta = p_.min_beta + (p_.max_beta - p_.min_beta) * (cell / na) / (nb - 1);
+      refine_pencil(w, alpha, beta);
+      const std::vector<double> teeth = fine_teeth(w, alpha, beta);
+      if (teeth.empty()) continue;
+      if (p_.row_fit != "lattice") {
+        best_a = alpha;
+        best_b = beta;
+        best_teeth = teeth;
+        best_spacing = spacing_px_;
+        break;
+      }
+      Lattice model;
+      double score = 0.0;
+      if (!fit_lattice_start(alpha, beta, teeth, spacing_px_, height, model, score)) continue;
+      if (best_teeth.empty()) {  // the strongest pencil: the per-row fallback uses it
+        best_a = alpha;
+        best_b = beta;
+        best_teeth = teeth;
+        best_spacing = spacing_px_;
+      }
+      if (score > best_score) {
+        best_score = score;
+        best_model = model;
+        have_lattice = true;
+      }
     }
-
-    // Fine histogram of the winning pencil, smoothed with a [1 2 1] kernel.
-    const double bin = p_.bin_frac * w;
-    pencil_energy(best_a, best_b, bin);
-    std::vector<double>& h = hist_.h;
-    const int n = static_cast<int>(h.size());
-    smooth_.assign(h.size(), 0.0);
-    for (int i = 0; i < n; ++i)
-      smooth_[i] =
-          0.5 * h[i] + 0.25 * (i > 0 ? h[i - 1] : 0.0) + 0.25 * (i + 1 < n ? h[i + 1] : 0.0);
-
-    const std::vector<double> teeth = comb_teeth(w);
-    if (teeth.empty()) return;
-    const double spacing_px = spacing_px_;
+    if (have_lattice && lattice_rows(best_model, width, height, out)) return;
+    if (best_teeth.empty()) return;
+    const std::vector<double>& teeth = best_teeth;
+    const double spacing_px = best_spacing;
+    const double beta = best_b, alpha = best_a;
 
     // Plants assigned to each tooth, then the robust refit.
-    const double beta = best_b, alpha = best_a;
     std::vector<RowPoint> pts;
     std::vector<RowLine> rows;
     for (double tooth : teeth) {
@@ -277,14 +336,205 @@ class HoughDetector final : public Detector {
       return bottom_u(l, v_bottom) < bottom_u(r, v_bottom);
     });
     out.rows = rows;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      const double d = std::abs(bottom_u(rows[i], v_bottom) - 0.5 * (width - 1));
-      if (d < best_d) {
-        best_d = d;
-        out.tracked_row = static_cast<int>(i);
+    out.tracked_row = tracked_row(rows, width, height);
+  }
+
+  // The tracked-row rule (the same as cropnav_tools' tracked_by_bottom_crossing, which scores
+  // it): the row crossing the bottom image row nearest the centre; when the second nearest is
+  // as near up to 10 % of their distance apart, the left one.
+  static int tracked_row(const std::vector<RowLine>& rows, int width, int height) {
+    const double v_bottom = height - 1.0, centre = 0.5 * (width - 1);
+    int best = -1, second = -1;
+    auto dist = [&](int i) { return std::abs(bottom_u(rows[i], v_bottom) - centre); };
+    for (int i = 0; i < static_cast<int>(rows.size()); ++i) {
+      if (best < 0 || dist(i) < dist(best)) {
+        second = best;
+        best = i;
+      } else if (second < 0 || dist(i) < dist(second)) {
+        second = i;
       }
     }
+    if (second < 0) return best;
+    const double gap = std::abs(bottom_u(rows[best], v_bottom) - bottom_u(rows[second], v_bottom));
+    if (dist(second) - dist(best) < 0.1 * gap &&
+        bottom_u(rows[second], v_bottom) < bottom_u(rows[best], v_bottom))
+      return second;
+    return best;
+  }
+
+  // Least-squares line u = a + b v through row k of the model over the image rows
+  // [v_from, v_to], sampled at every row.
+  static void line_of_row(const Lattice& model, int k, double v_from, double v_to, double& a,
+                          double& b) {
+    double s = 0, sv = 0, svv = 0, su = 0, svu = 0;
+    for (double v = std::floor(v_from); v <= v_to; v += 1.0) {
+      const double u = model.u(k, v);
+      s += 1;
+      sv += v;
+      svv += v * v;
+      su += u;
+      svu += v * u;
+    }
+    const double den = s * svv - sv * sv;
+    b = den > 0 ? (s * svu - sv * su) / den : 0.0;
+    a = s > 0 ? (su - b * sv) / s : model.u(k, v_to);
+  }
+
+  // All rows from the joint lattice model (lattice.hpp), started from the pencil and the comb
+  // and fitted on the mask's run centres. False when the fit fails (the caller falls back to
+  // the per-row refit).
+  // Coarse-to-fine refinement of a pencil (3 levels of 7 x 7 around it).
+  void refine_pencil(double w, double& best_a, double& best_b) {
+    double step_a = 3.0 * w / 30.0, step_b = (p_.max_beta - p_.min_beta) / 20.0;
+    for (int level = 0; level < 3; ++level) {
+      const double bin = std::max(p_.bin_frac * w, w / (32.0 * std::pow(2.0, level + 1)));
+      const double ca = best_a, cb = best_b;
+      double best_e = -1.0;
+      for (int ib = -3; ib <= 3; ++ib) {
+        const double beta = std::clamp(cb + step_b * ib / 3.0, p_.min_beta, p_.max_beta);
+        for (int ia = -3; ia <= 3; ++ia) {
+          const double alpha = ca + step_a * ia / 3.0;
+          const double e = pencil_energy(alpha, beta, bin);
+          if (e > best_e) {
+            best_e = e;
+            best_a = alpha;
+            best_b = beta;
+          }
+        }
+      }
+      step_a /= 3.0;
+      step_b /= 3.0;
+    }
+  }
+
+  // The comb teeth of a pencil on its fine histogram, smoothed with a [1 2 1] kernel; sets
+  // spacing_px_.
+  std::vector<double> fine_teeth(double w, double alpha, double beta) {
+    pencil_histogram(alpha, beta, p_.bin_frac * w);
+    const std::vector<double>& h = hist_.h;
+    const int n = static_cast<int>(h.size());
+    smooth_.assign(h.size(), 0.0);
+    for (int i = 0; i < n; ++i)
+      smooth_[i] =
+          0.5 * h[i] + 0.25 * (i > 0 ? h[i - 1] : 0.0) + 0.25 * (i + 1 < n ? h[i + 1] : 0.0);
+    return comb_teeth(w);
+  }
+
+  // The joint lattice model (lattice.hpp) from one pencil and its comb, fitted on the mask's
+  // run centres, and its score: the run mass on the rows minus the mass half-way between
+  // them (both biweight-weighted), so a pencil that cuts across the rows scores low. Fills
+  // lattice_points_ and row_of_ for the model. False when the fit fails.
+  bool fit_lattice_start(double alpha, double beta, const std::vector<double>& teeth,
+                         double spacing_px, int height, Lattice& model, double& score) {
+    const double v_bottom = height - 1.0, centre = 0.5 * (veg_width_ - 1);
+    double u_ref = teeth.front();
+    for (double t : teeth)
+      if (std::abs(t - centre) < std::abs(u_ref - centre)) u_ref = t;
+    model = Lattice{};
+    model.v_bottom_px = v_bottom;
+    model.c0 = u_ref;
+    model.c1 = alpha + (beta - 1.0) * u_ref;
+    model.d0 = spacing_px;
+    model.d1 = (beta - 1.0) * spacing_px;
+    // Starts are fitted and scored on about 120 mask rows; the winner is refitted on all.
+    const int row_step = std::max(1, scratch_.mask.rows / 120);
+    lattice_points(model, height, row_step, lattice_points_);
+    // Every start is scored on the same points: those of the first (strongest) start.
+    if (score_points_.empty()) score_points_ = lattice_points_;
+    LatticeFitOptions fit_options;
+    fit_options.inlier_frac = p_.tooth_frac;
+    fit_options.bend_prior = p_.bend_prior;
+    if (!fit_lattice(lattice_points_, model, fit_options)) return false;
+    // A spacing outside the searched range is not a row lattice.
+    const double w = veg_width_;
+    if (model.d0 < 0.5 * p_.min_spacing_frac * w || model.d0 > 1.5 * p_.max_spacing_frac * w)
+      return false;
+    score = 0.0;
+    auto biweight = [](double z) { return std::abs(z) < 1.0 ? (1 - z * z) * (1 - z * z) : 0.0; };
+    for (const LatticePoint& p : score_points_) {
+      if (!(model.d_at(p.v_px) > 2.0)) continue;
+      double r = 0.0;
+      model.nearest(p.u_px, p.v_px, r);
+      score += p.weight * (biweight(r / 0.2) - biweight((std::abs(r) - 0.5) / 0.2));
+    }
+    return true;
+  }
+
+  // Run centres below lattice_top_frac no wider than 0.6 of the model's local spacing (wider
+  // runs are merged rows), weighted by their length.
+  // row_step > 1 takes every row_step-th mask row only (the cheap fit of the starts).
+  void lattice_points(const Lattice& model, int height, int row_step,
+                      std::vector<LatticePoint>& pts) const {
+    pts.clear();
+    const double sc = veg_result_.scale, v_roi = p_.lattice_top_frac * height;
+    for (const exg::Run& run : scratch_.runs) {
+      if (run.y % row_step != 0) continue;
+      const double v = (run.y + 0.5) * sc - 0.5;
+      if (v < v_roi) continue;
+      const double length = (run.x1 - run.x0) * sc;
+      const double d = model.d_at(v);
+      if (!(d > 2.0) || length > 0.6 * d) continue;
+      const double u = (0.5 * (run.x0 + run.x1 - 1) + 0.5) * sc - 0.5;
+      pts.push_back({u, v, length});
+    }
+  }
+
+  // All rows of a fitted lattice model: every row with enough mass of run points within
+  // tooth_frac of it, as its line. False when no row qualifies.
+  bool lattice_rows(Lattice model, int width, int height, Detections& out) {
+    const double v_bottom = height - 1.0;
+    lattice_points(model, height, 1, lattice_points_);
+    LatticeFitOptions fit_options;
+    fit_options.inlier_frac = p_.tooth_frac;
+    fit_options.bend_prior = p_.bend_prior;
+    fit_options.iterations = 2;
+    fit_lattice(lattice_points_, model, fit_options);  // keeps the start's model if it fails
+    lattice_points(model, height, 1, lattice_points_);
+    row_of_.assign(lattice_points_.size(), INT_MIN);
+    for (std::size_t i = 0; i < lattice_points_.size(); ++i) {
+      double r = 0.0;
+      const int k = model.nearest(lattice_points_[i].u_px, lattice_points_[i].v_px, r);
+      if (std::abs(r) <= p_.tooth_frac) row_of_[i] = k;
+    }
+    // Mass, count and top-most point of each row.
+    struct RowMass {
+      double mass = 0.0, v_top = 1e30;
+      int count = 0;
+    };
+    std::map<int, RowMass> mass;
+    for (std::size_t i = 0; i < lattice_points_.size(); ++i) {
+      if (row_of_[i] == INT_MIN) continue;
+      RowMass& m = mass[row_of_[i]];
+      m.mass += lattice_points_[i].weight;
+      m.v_top = std::min(m.v_top, lattice_points_[i].v_px);
+      ++m.count;
+    }
+    double strongest = 0.0;
+    for (const auto& [k, m] : mass) strongest = std::max(strongest, m.mass);
+    std::vector<RowLine> rows;
+    for (const auto& [k, m] : mass) {
+      if (m.count < p_.min_support || m.mass < p_.min_row_frac * strongest) continue;
+      // The row's line: the least-squares line of the (possibly bent) row from line_top_frac
+      // of the height down to the bottom.
+      double a = 0.0, b = 0.0;
+      line_of_row(model, k, p_.line_top_frac * height, v_bottom, a, b);
+      RowLine row;
+      if (!clip_row(a, b, width, height, m.v_top, row)) continue;
+      row.support = m.count;
+      rows.push_back(row);
+    }
+    if (rows.empty()) return false;
+    if (static_cast<int>(rows.size()) > p_.max_rows) {
+      std::stable_sort(rows.begin(), rows.end(),
+                       [](const RowLine& l, const RowLine& r) { return l.support > r.support; });
+      rows.resize(static_cast<std::size_t>(p_.max_rows));
+    }
+    std::stable_sort(rows.begin(), rows.end(), [&](const RowLine& l, const RowLine& r) {
+      return bottom_u(l, v_bottom) < bottom_u(r, v_bottom);
+    });
+    out.rows = rows;
+    out.tracked_row = tracked_row(rows, width, height);
+    return true;
   }
 
   // Points of one row from the mask's horizontal runs: the centre of every run no wider than
@@ -459,6 +709,12 @@ class HoughDetector final : public Detector {
   exg::VegetationScratch scratch_;
   exg::VegetationResult veg_result_;
   std::vector<Vote> votes_;
+  std::vector<LatticePoint> lattice_points_;
+  std::vector<LatticePoint> score_points_;
+  std::vector<double> grid_, sparse_;
+  std::vector<int> touched_;
+  int veg_width_ = 0;
+  std::vector<int> row_of_;
   Histogram hist_;
   std::vector<double> smooth_, acf_input_;
   double lo_ = 0.0, span_ = 1.0;
