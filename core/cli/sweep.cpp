@@ -1,5 +1,6 @@
 // `cropnav sweep SWEEP.yaml [--jobs N] [--out DIR]`: a grid of scenario overrides times seeds,
 // each run its own `cropnav run` process, N at a time, resumable, with summary tables and plots.
+// With --slurm the runs go to a Slurm cluster as one job array instead; --status follows it.
 //
 // Sweep file:
 //   scenario: ../paper_test_field.yaml        # relative to the sweep file
@@ -31,21 +32,24 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "command.hpp"
+#include "cropnav/core/host.hpp"
 #include "cropnav/tools/flat_json.hpp"
 #include "cropnav/tools/gnuplot.hpp"
+#include "cropnav/tools/slurm.hpp"
 
 namespace po = boost::program_options;
 namespace fs = boost::filesystem;
 
 namespace cropnav::cli {
-using tools::read_flat_json_file;
 using tools::gnuplot_quote;
+using tools::read_flat_json_file;
 using tools::run_gnuplot;
 
 namespace {
@@ -580,19 +584,137 @@ void write_sweep_outputs(const SweepSpec& spec, const std::vector<RunSpec>& runs
   }
 }
 
+struct SlurmCli {
+  bool submit = false, status = false;
+  std::string partition;
+  int max_parallel = 0, cpus_per_run = 1;
+  std::vector<std::string> sbatch_args;
+};
+
+// `--slurm` and `--status`: the same runs as a local sweep, each an array task that runs the
+// run's effective scenario (written to DIR/scenarios/), states read back from the folders
+// and the scheduler; the tables and plots once every run has ended.
+int slurm_sweep(const SweepSpec& spec, const std::string& sweep_file, const std::string& out_dir,
+                const SlurmCli& cli) {
+  const std::vector<RunSpec> runs = expand(spec, out_dir);
+  const fs::path scenario_dir = fs::path(out_dir) / "scenarios";
+  fs::create_directories(scenario_dir);
+  std::vector<tools::SlurmRun> slurm_runs;
+  std::unique_ptr<PluginHost> host;
+  for (const auto& run : runs) {
+    tools::SlurmRun slurm_run;
+    slurm_run.dir = run.dir;
+    slurm_run.scenario_file =
+        (scenario_dir / (fs::path(run.dir).filename().string() + ".yaml")).string();
+    if (cli.submit) {
+      if (!host) host = std::make_unique<PluginHost>();
+      std::vector<Override> overrides;
+      for (const auto& [key, value] : spec.fixed) overrides.push_back(Override{key, value});
+      for (const auto& [key, value] : run.axis_values) {
+        if (key != "scenario") overrides.push_back(Override{key, value});
+      }
+      overrides.push_back(Override{"run.seed", std::to_string(run.seed)});
+      const std::string yaml = load_scenario(run.scenario, overrides, *host).effective_yaml;
+      if (read_text(slurm_run.scenario_file) != yaml) write_text(slurm_run.scenario_file, yaml);
+    }
+    slurm_runs.push_back(slurm_run);
+  }
+  const std::vector<tools::SlurmRunStatus> states = tools::slurm_run_status(out_dir, slurm_runs);
+  std::map<tools::SlurmRunState, int> count;
+  for (const auto& s : states) ++count[s.state];
+  auto counts = [&]() {
+    std::ostringstream text;
+    text << runs.size() << " runs: " << count[tools::SlurmRunState::kDone] << " done, "
+         << count[tools::SlurmRunState::kFailed] << " failed, "
+         << count[tools::SlurmRunState::kRunning] << " running, "
+         << count[tools::SlurmRunState::kPending] << " pending, "
+         << count[tools::SlurmRunState::kMissing] << " missing";
+    return text.str();
+  };
+  const std::string again = "cropnav sweep " + sweep_file + " --out " + out_dir;
+  if (cli.submit) {
+    std::vector<tools::SlurmRun> to_submit;
+    for (size_t i = 0; i < runs.size(); ++i) {
+      if (states[i].state == tools::SlurmRunState::kMissing ||
+          states[i].state == tools::SlurmRunState::kFailed) {
+        to_submit.push_back(slurm_runs[i]);
+      }
+    }
+    if (to_submit.empty()) {
+      std::cerr << "sweep " << sweep_file << ": nothing to submit; " << counts() << "\n";
+    } else {
+      tools::SlurmOptions options;
+      options.cropnav_exe = boost::dll::program_location().string();
+      options.job_name = "cropnav-" + fs::path(sweep_file).stem().string();
+      options.partition = cli.partition;
+      options.max_parallel = cli.max_parallel;
+      options.cpus_per_run = cli.cpus_per_run;
+      options.run_time_limit_s = spec.run_time_limit_s;
+      options.sbatch_args = cli.sbatch_args;
+      tools::SlurmSubmission submission;
+      try {
+        submission = tools::submit_slurm_runs(out_dir, to_submit, options);
+      } catch (const tools::SlurmError& e) {
+        throw ConfigError(e.what());
+      }
+      for (const auto& w : submission.warnings)
+        std::cerr << "cropnav sweep: warning: " << w << "\n";
+      std::string jobs;
+      for (const auto& id : submission.job_ids) jobs += (jobs.empty() ? "" : ", ") + id;
+      std::cerr << "sweep " << sweep_file << ": submitted " << to_submit.size() << " of "
+                << runs.size() << " runs as Slurm job array " << jobs << " ("
+                << submission.script_file << "); follow with: " << again << " --status\n";
+    }
+    return kExitOk;
+  }
+  std::cout << "sweep " << sweep_file << " (Slurm): " << counts() << "\n";
+  for (size_t i = 0; i < runs.size(); ++i) {
+    if (states[i].state == tools::SlurmRunState::kDone) continue;
+    std::cout << "  " << fs::path(runs[i].dir).filename().string() << " "
+              << tools::slurm_state_name(states[i].state);
+    if (!states[i].job.empty()) std::cout << " [" << states[i].job << "]";
+    if (!states[i].reason.empty()) std::cout << ": " << states[i].reason;
+    std::cout << "\n";
+  }
+  const int ended = count[tools::SlurmRunState::kDone] + count[tools::SlurmRunState::kFailed];
+  if (ended == static_cast<int>(runs.size())) {
+    write_sweep_outputs(spec, runs, out_dir);
+    std::cout << "sweep done: " << runs.size() << " runs, " << count[tools::SlurmRunState::kFailed]
+              << " failed; " << (fs::path(out_dir) / "summary.csv").string() << "\n";
+    if (count[tools::SlurmRunState::kFailed] > 0) {
+      std::cout << "resubmit the failed runs with: " << again << " --slurm\n";
+    }
+  }
+  return kExitOk;
+}
+
 int sweep_command(const std::vector<std::string>& args) {
   po::options_description options("options");
   std::string sweep_file, out_dir;
   int jobs = 1;
+  SlurmCli slurm;
   options.add_options()("sweep", po::value(&sweep_file)->required(), "sweep YAML file")(
       "jobs,j", po::value(&jobs)->default_value(1), "runs at a time")(
-      "out", po::value(&out_dir), "output folder (default out/sweeps/<sweep name>)");
+      "out", po::value(&out_dir), "output folder (default out/sweeps/<sweep name>)")(
+      "slurm", po::bool_switch(&slurm.submit),
+      "submit the missing and failed runs to Slurm as one job array")(
+      "status", po::bool_switch(&slurm.status),
+      "show the Slurm sweep's state; write the tables once every run has ended")(
+      "partition", po::value(&slurm.partition), "Slurm partition (default: the cluster's)")(
+      "max-parallel", po::value(&slurm.max_parallel)->default_value(0),
+      "array tasks running at once (0: no limit)")(
+      "cpus-per-run", po::value(&slurm.cpus_per_run)->default_value(1), "CPUs of each task")(
+      "sbatch-arg", po::value(&slurm.sbatch_args)->composing(),
+      "one more sbatch option, e.g. --sbatch-arg=--mem=4G (repeatable)");
   po::positional_options_description positional;
   positional.add("sweep", 1);
   po::variables_map vm;
   int exit_code = 0;
   if (!parse_command_line(args, options, positional,
-                          "cropnav sweep SWEEP.yaml [--jobs N] [--out DIR]", vm, exit_code)) {
+                          "cropnav sweep SWEEP.yaml [--jobs N] [--out DIR] | --slurm "
+                          "[--partition P] [--max-parallel N] [--cpus-per-run C] "
+                          "[--sbatch-arg ARG]... | --status",
+                          vm, exit_code)) {
     return exit_code;
   }
   return run_guarded("sweep", [&]() {
@@ -607,6 +729,17 @@ int sweep_command(const std::vector<std::string>& args) {
     if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
       throw ConfigError(out_dir + ": another cropnav sweep is writing to this folder (lock " +
                         lock_path + "); wait for it or choose another --out");
+    }
+    if (slurm.submit && slurm.status) throw ConfigError("--slurm and --status: give one of them");
+    if (slurm.submit || slurm.status) {
+      if (vm.count("jobs") && !vm["jobs"].defaulted())
+        throw ConfigError("--jobs: not with --slurm/--status (use --max-parallel)");
+      return slurm_sweep(spec, sweep_file, fs::absolute(out_dir).lexically_normal().string(),
+                         slurm);
+    }
+    for (const char* option : {"partition", "max-parallel", "cpus-per-run", "sbatch-arg"}) {
+      if (vm.count(option) && !vm[option].defaulted())
+        throw ConfigError(std::string("--") + option + ": only with --slurm");
     }
     const std::vector<RunSpec> runs = expand(spec, out_dir);
     const std::string exe = boost::dll::program_location().string();
