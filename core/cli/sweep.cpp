@@ -2,6 +2,8 @@
 // each run its own `cropnav run` process, N at a time, resumable, with summary tables and plots.
 // The sweep file, its expansion, the resume bookkeeping and the tables are cropnav_tools
 // (cropnav/tools/sweep.hpp, worlds/sweeps/README.md); this file is the process pool.
+// With --slurm the runs go to a Slurm cluster as one job array instead (cropnav/tools/slurm.hpp,
+// docs/cluster.md); --status follows them and writes the same tables once all have ended.
 #include "cropnav/tools/sweep.hpp"
 
 #include <fcntl.h>
@@ -17,11 +19,15 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <sstream>
 #include <thread>
 
 #include "command.hpp"
+#include "cropnav/core/host.hpp"
 #include "cropnav/tools/files.hpp"
+#include "cropnav/tools/slurm.hpp"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -181,19 +187,135 @@ void lock_out_dir(const fs::path& out_dir) {
   }
 }
 
+struct SlurmCli {
+  bool submit = false, status = false;
+  std::string partition;
+  int max_parallel = 0, cpus_per_run = 1;
+  std::vector<std::string> sbatch_args;
+};
+
+/// `--slurm` submits the runs that are missing or failed, each running its effective scenario
+/// (written to DIR/scenarios/); `--status` reports every run's state and, once all have
+/// ended, writes the same tables and plots as a local sweep.
+int slurm_sweep(const tools::SweepSpec& spec, const std::string& sweep_file,
+                const fs::path& out_dir, const SlurmCli& cli) {
+  const std::vector<tools::SweepRun> runs = tools::expand_sweep(spec, out_dir);
+  const fs::path scenario_dir = out_dir / "scenarios";
+  fs::create_directories(scenario_dir);
+  std::vector<tools::SlurmRun> slurm_runs;
+  std::unique_ptr<PluginHost> host;
+  for (const auto& run : runs) {
+    tools::SlurmRun slurm_run;
+    slurm_run.dir = run.dir.string();
+    slurm_run.scenario_file = (scenario_dir / (run.dir.filename().string() + ".yaml")).string();
+    if (cli.submit) {
+      if (!host) host = std::make_unique<PluginHost>();
+      std::vector<Override> overrides;
+      for (const auto& [key, value] : spec.fixed) overrides.push_back(Override{key, value});
+      for (const auto& [key, value] : run.axis_values) {
+        if (key != "scenario") overrides.push_back(Override{key, value});
+      }
+      overrides.push_back(Override{"run.seed", std::to_string(run.seed)});
+      const std::string yaml = load_scenario(run.scenario, overrides, *host).effective_yaml;
+      if (tools::read_text_file(slurm_run.scenario_file) != yaml) {
+        tools::write_text_file(slurm_run.scenario_file, yaml);
+      }
+    }
+    slurm_runs.push_back(slurm_run);
+  }
+  const std::vector<tools::SlurmRunStatus> states =
+      tools::slurm_run_status(out_dir.string(), slurm_runs);
+  std::map<tools::SlurmRunState, int> count;
+  for (const auto& s : states) ++count[s.state];
+  using State = tools::SlurmRunState;
+  std::ostringstream counts;
+  counts << runs.size() << " runs: " << count[State::kDone] << " done, " << count[State::kFailed]
+         << " failed, " << count[State::kRunning] << " running, " << count[State::kPending]
+         << " pending, " << count[State::kMissing] << " missing";
+  const std::string again = "cropnav sweep " + sweep_file + " --out " + out_dir.string();
+  if (cli.submit) {
+    std::vector<tools::SlurmRun> to_submit;
+    for (size_t i = 0; i < runs.size(); ++i) {
+      if (states[i].state == State::kMissing || states[i].state == State::kFailed) {
+        to_submit.push_back(slurm_runs[i]);
+      }
+    }
+    if (to_submit.empty()) {
+      std::cerr << "sweep " << sweep_file << ": nothing to submit; " << counts.str() << "\n";
+      return kExitOk;
+    }
+    tools::SlurmOptions options;
+    options.cropnav_exe = boost::dll::program_location().string();
+    options.job_name = "cropnav-" + spec.name();
+    options.partition = cli.partition;
+    options.max_parallel = cli.max_parallel;
+    options.cpus_per_run = cli.cpus_per_run;
+    options.run_time_limit_s = spec.run_time_limit_s;
+    options.sbatch_args = cli.sbatch_args;
+    tools::SlurmSubmission submission;
+    try {
+      submission = tools::submit_slurm_runs(out_dir.string(), to_submit, options);
+    } catch (const tools::SlurmError& e) {
+      std::cerr << "cropnav sweep: " << e.what() << "\n";
+      return kExitRuntime;
+    }
+    for (const auto& w : submission.warnings) std::cerr << "cropnav sweep: warning: " << w << "\n";
+    std::string jobs;
+    for (const auto& id : submission.job_ids) jobs += (jobs.empty() ? "" : ", ") + id;
+    std::cerr << "sweep " << sweep_file << ": submitted " << to_submit.size() << " of "
+              << runs.size() << " runs as Slurm job array " << jobs << " ("
+              << submission.script_file << "); follow with: " << again << " --status\n";
+    return kExitOk;
+  }
+  std::cout << "sweep " << sweep_file << " on Slurm: " << counts.str() << "\n";
+  for (size_t i = 0; i < runs.size(); ++i) {
+    if (states[i].state == State::kDone) continue;
+    std::cout << "  " << runs[i].dir.filename().string() << " "
+              << tools::slurm_state_name(states[i].state);
+    if (!states[i].job.empty()) std::cout << " [" << states[i].job << "]";
+    if (!states[i].reason.empty()) std::cout << ": " << states[i].reason;
+    std::cout << "\n";
+  }
+  if (count[State::kDone] + count[State::kFailed] == static_cast<int>(runs.size())) {
+    std::vector<std::string> warnings;
+    tools::write_sweep_outputs(spec, runs, out_dir, warnings);
+    for (const auto& warning : warnings) std::cerr << "cropnav sweep: warning: " << warning << "\n";
+    std::cout << "sweep done: " << runs.size() << " runs, " << count[State::kFailed] << " failed; "
+              << (out_dir / "summary.csv").string() << "\n";
+    if (count[State::kFailed] > 0) {
+      std::cout << "resubmit the failed runs with: " << again << " --slurm\n";
+    }
+  }
+  return kExitOk;
+}
+
 int sweep_command(const std::vector<std::string>& args) {
   po::options_description options("options");
   std::string sweep_file, out_text;
   int jobs = 1;
+  SlurmCli slurm;
   options.add_options()("sweep", po::value(&sweep_file)->required(), "sweep YAML file")(
       "jobs,j", po::value(&jobs)->default_value(1), "runs at a time")(
-      "out", po::value(&out_text), "output folder (default out/sweeps/<sweep name>)");
+      "out", po::value(&out_text), "output folder (default out/sweeps/<sweep name>)")(
+      "slurm", po::bool_switch(&slurm.submit),
+      "submit the missing and failed runs to Slurm as one job array")(
+      "status", po::bool_switch(&slurm.status),
+      "show the Slurm sweep's runs; write the tables once every run has ended")(
+      "partition", po::value(&slurm.partition), "Slurm partition (default: the cluster's)")(
+      "max-parallel", po::value(&slurm.max_parallel)->default_value(0),
+      "array tasks running at once (0: no limit)")(
+      "cpus-per-run", po::value(&slurm.cpus_per_run)->default_value(1), "CPUs of each task")(
+      "sbatch-arg", po::value(&slurm.sbatch_args)->composing(),
+      "one more sbatch option, e.g. --sbatch-arg=--mem=4G (repeatable)");
   po::positional_options_description positional;
   positional.add("sweep", 1);
   po::variables_map vm;
   int exit_code = 0;
   if (!parse_command_line(args, options, positional,
-                          "cropnav sweep SWEEP.yaml [--jobs N] [--out DIR]", vm, exit_code)) {
+                          "cropnav sweep SWEEP.yaml [--out DIR] [--jobs N | --slurm "
+                          "[--partition P] [--max-parallel N] [--cpus-per-run C] "
+                          "[--sbatch-arg ARG]... | --status]",
+                          vm, exit_code)) {
     return exit_code;
   }
   return run_guarded("sweep", [&]() {
@@ -204,6 +326,17 @@ int sweep_command(const std::vector<std::string>& args) {
         out_text.empty() ? fs::path("out") / "sweeps" / spec.name() : fs::path(out_text);
     fs::create_directories(out_dir / "runs");
     lock_out_dir(out_dir);
+    if (slurm.submit && slurm.status) throw ConfigError("--slurm, --status: give one of them");
+    if (slurm.submit || slurm.status) {
+      if (!vm["jobs"].defaulted()) throw ConfigError("--jobs: local sweeps only (--max-parallel)");
+      // Absolute: the job script and the compute nodes know nothing of this working folder.
+      return slurm_sweep(spec, sweep_file, fs::absolute(out_dir).lexically_normal(), slurm);
+    }
+    for (const char* option : {"partition", "max-parallel", "cpus-per-run", "sbatch-arg"}) {
+      if (vm.count(option) && !vm[option].defaulted()) {
+        throw ConfigError(std::string("--") + option + ": only with --slurm");
+      }
+    }
     const std::vector<tools::SweepRun> runs = tools::expand_sweep(spec, out_dir);
     const tools::ResumePlan plan = tools::plan_resume(spec, runs);
     std::cerr << "sweep " << sweep_file << ": " << runs.size() << " runs (" << plan.done

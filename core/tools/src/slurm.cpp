@@ -250,7 +250,12 @@ std::pair<int, std::string> describe_end_state(const std::string& state) {
   if (state == "DEADLINE") return {143, "past its deadline"};
   if (state == "FAILED") return {125, "the task script failed"};
   if (state == "COMPLETED") return {125, "the task ended without renaming its result"};
-  return {125, "ended (" + (state.empty() ? std::string("no longer known to Slurm") : state) + ")"};
+  if (state.empty()) {
+    return {125,
+            "is no longer listed by Slurm (cancelled before it started, or ended longer ago "
+            "than squeue remembers and there is no sacct)"};
+  }
+  return {125, "ended (" + state + ")"};
 }
 
 std::string last_line(const std::string& text) {
@@ -593,11 +598,12 @@ std::vector<SlurmRunStatus> slurm_run_status(const std::string& sweep_dir,
     const fs::path log = task_log(sweep_dir, sub->second.array_job, sub->second.task);
     std::string why = "Slurm task " + task_key + " " + words;
     if (!partial.empty() && fs::exists(partial / "terminated")) {
-      why += "; the task was terminated by Slurm";
+      why += "; the run was stopped while running";
     } else if (fs::exists(log)) {
       const std::string tail = last_line(read_text(log));
       if (!tail.empty()) why += "; its log ends: " + tail;
-    } else {
+    } else if (slurm_state == "COMPLETED" || slurm_state == "FAILED") {
+      // It ran but wrote nothing here: the node does not see this folder.
       why += "; it left no log (" + log.string() +
              "): is the sweep folder on a filesystem the compute nodes see at the same path?";
     }
