@@ -15,3 +15,6 @@ add_dependencies(test_experiments cropnav cropnav_backend_sim cropnav_detector_e
 if(CROPNAV_HAVE_ROS1 AND TARGET cropnav_backend_ros1)
   add_subdirectory(ros1)
 endif()
+
+# --- sweeps on Slurm (issue 15): a real one-node cluster started by a CTest fixture ----------
+add_subdirectory(slurm)
