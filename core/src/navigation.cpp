@@ -25,27 +25,7 @@ const char* to_string(NavState state) {
 }
 
 NavigationConfig NavigationConfig::from_params(const ParamSet& params) {
-  NavigationConfig c;
-  c.row_spacing_m = params.get_double("row_spacing_m");
-  c.estimate_row_spacing = params.get_string("row_spacing") == "estimate";
-  c.forward_speed_mps = params.get_double("forward_speed_mps");
-  c.window_width_m = params.get_double("window_width_m");
-  c.empty_frames_to_switch = static_cast<int>(params.get_int("empty_frames_to_switch"));
-  c.frames_to_enter = static_cast<int>(params.get_int("frames_to_enter"));
-  c.enter_max_distance_m = params.get_double("enter_max_distance_m");
-  c.next_row_side = params.get_string("next_row_side") == "left" ? 1.0 : -1.0;
-  c.min_crops_for_fit = static_cast<int>(params.get_int("min_crops_for_fit"));
-  c.fit_inlier_m = params.get_double("fit_inlier_m");
-  const std::string& exit = params.get_string("exit_steering");
-  c.exit_steering = exit == "servo"      ? NavigationConfig::ExitSteering::kServo
-                    : exit == "straight" ? NavigationConfig::ExitSteering::kStraight
-                                         : NavigationConfig::ExitSteering::kHeading;
-  c.steer_blind_to_window = params.get_string("blind_steering") == "window";
-  c.max_curvature_per_m = params.get_double("max_curvature_per_m");
-  if (auto tilt_deg = params.get_optional_double("camera_tilt_deg"))
-    c.tilt_rad = *tilt_deg * M_PI / 180.0;
-  c.height_m = params.get_optional_double("camera_height_m");
-  return c;
+  return config_from<NavigationConfig>(params);
 }
 
 RowFeature row_feature_from_line(double a_px, double b, const CameraIntrinsics& K) {
@@ -54,7 +34,7 @@ RowFeature row_feature_from_line(double a_px, double b, const CameraIntrinsics& 
   const double b_n = b * K.fy_px / K.fx_px;
   const double x_lo = (0.0 - K.cx_px) / K.fx_px;
   const double x_hi = (K.width_px - 1.0 - K.cx_px) / K.fx_px;
-  const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
+  const double y_bottom = bottom_row_y(K);
   RowFeature s;
   // Going up the image (y decreasing by 1) the line moves by -b_n in x.
   s.theta_rad = std::atan2(-b_n, 1.0);
@@ -145,9 +125,7 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
 
   out.feature = row_feature_from_line(fit.a_px, fit.b, setup.intrinsics);
   out.has_feature = true;
-  const CameraIntrinsics& K = setup.intrinsics;
-  const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
-  out.lateral_error = out.feature.x + (out.feature.y - y_bottom) * std::tan(out.feature.theta_rad);
+  out.lateral_error = bottom_crossing_x(out.feature, setup.intrinsics);
 
   // Move the window onto the row: slope from the fitted line on the ground, offset through
   // the inliers' mean ground position.
@@ -196,8 +174,7 @@ bool Navigation::window_feature(CameraId camera, NavigationOutput& out) const {
     return false;
   const double slope_px = (u1 - u0) / (v1 - v0);
   out.feature = row_feature_from_line(u0 - slope_px * v0, slope_px, K);
-  const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
-  out.lateral_error = out.feature.x + (out.feature.y - y_bottom) * std::tan(out.feature.theta_rad);
+  out.lateral_error = bottom_crossing_x(out.feature, K);
   out.has_feature = true;
   out.feature_from_window = true;
   return true;
@@ -305,6 +282,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
         what << "no crops in the window after " << blind_distance_m_ << " m: no further row";
         done_reason_ = rows_followed_ > 0 ? "field done" : "no row found";
         finished_field_ = rows_followed_ > 0;
+        done_cause_ = finished_field_ ? DoneCause::kFieldDone : DoneCause::kNoRowFound;
         transition(stamp_s, NavState::kDone, what.str());
       }
       break;
@@ -344,6 +322,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
           out.reset_controller = true;
         } else {
           done_reason_ = "lost the row";
+          done_cause_ = DoneCause::kRowLost;
           transition(stamp_s, NavState::kDone, "window empty in both cameras while following");
         }
       } else if (crops2) {

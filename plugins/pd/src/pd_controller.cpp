@@ -6,46 +6,54 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/plugin.hpp"
 
 namespace cropnav::pd {
 namespace {
 
-double wrap_line_angle(double theta_rad) {
-  double a = std::fmod(theta_rad + M_PI / 2.0, M_PI);
-  if (a < 0.0) a += M_PI;
-  return a - M_PI / 2.0;
-}
+struct PdConfig {
+  double kp_x = 1.5;
+  double kd_x = 0.1;
+  double kp_theta = 1.0;
+  double derivative_filter_s = 0.1;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("kp_x", kp_x, Unit{"rad/s"}, Range{0.0, 100.0},
+            "ω per unit of normalised lateral image offset X");
+    v.field("kd_x", kd_x, Unit{"rad"}, Range{0.0, 100.0},
+            "ω per unit/s of the rate of change of X");
+    v.field("kp_theta", kp_theta, Unit{"1/s"}, Range{0.0, 100.0}, "ω per radian of row angle Θ");
+    v.field("derivative_filter_s", derivative_filter_s, Unit{"s"}, Range{0.0, 10.0},
+            "time constant of the low-pass on dX/dt (0: raw difference)");
+  }
+};
 
 class PdController final : public Controller {
  public:
-  ParamSpecs parameters() const override {
-    return {
-        ParamSpec::Double("kp_x", 1.5, "rad/s", 0.0, 100.0,
-                          "ω per unit of normalised lateral image offset X"),
-        ParamSpec::Double("kd_x", 0.1, "rad", 0.0, 100.0,
-                          "ω per unit/s of the rate of change of X"),
-        ParamSpec::Double("kp_theta", 1.0, "1/s", 0.0, 100.0, "ω per radian of row angle Θ"),
-        ParamSpec::Double("derivative_filter_s", 0.1, "s", 0.0, 10.0,
-                          "time constant of the low-pass on dX/dt (0: raw difference)"),
-    };
-  }
+  ParamSpecs parameters() const override { return specs_of(PdConfig{}); }
 
   void configure(const ParamSet& params) override {
-    kp_x_ = params.get_double("kp_x");
-    kd_x_ = params.get_double("kd_x");
-    kp_theta_ = params.get_double("kp_theta");
-    filter_s_ = params.get_double("derivative_filter_s");
+    const PdConfig c = config_from<PdConfig>(params);
+    kp_x_ = c.kp_x;
+    kd_x_ = c.kd_x;
+    kp_theta_ = c.kp_theta;
+    filter_s_ = c.derivative_filter_s;
   }
 
   void reset() override { has_previous_ = false; }
 
-  VelocityCommand compute(const ControlInput& input) override {
-    const CameraIntrinsics& K = input.camera_setup.intrinsics;
-    const double y_bottom = (K.height_px - 1.0 - K.cy_px) / K.fy_px;
-    const double theta = wrap_line_angle(input.feature.theta_rad);
-    // Moving up the image (y decreasing) the line moves right by tan Θ per unit.
-    const double x_bottom = input.feature.x + (input.feature.y - y_bottom) * std::tan(theta);
+  ControlOutput compute(const ControlInput& input) override {
+    RowFeature feature = input.feature;
+    feature.theta_rad = wrap_line_angle(feature.theta_rad);
+    const double theta = feature.theta_rad;
+    const double x_bottom = bottom_crossing_x(feature, input.camera_setup.intrinsics);
+    if (!std::isfinite(x_bottom) || !std::isfinite(theta)) {
+      // Keeps the derivative's memory clean: the next finite feature starts it afresh.
+      has_previous_ = false;
+      return ControlOutput{{input.v_ref_mps, 0.0}, false, "non-finite row feature"};
+    }
 
     double dx_dt = 0.0;
     if (has_previous_ && input.stamp_s > previous_stamp_s_) {
@@ -65,8 +73,9 @@ class PdController final : public Controller {
     const double sigma = faces_travel ? 1.0 : -1.0;
     double omega = -(sigma * (kp_x_ * x_bottom + kd_x_ * dx_dt) + kp_theta_ * theta);
     const double limit = std::max(0.0, input.max_yaw_rate_radps);
-    omega = std::isfinite(omega) ? std::clamp(omega, -limit, limit) : 0.0;
-    return VelocityCommand{input.v_ref_mps, omega};
+    if (!std::isfinite(omega))
+      return ControlOutput{{input.v_ref_mps, 0.0}, false, "non-finite yaw rate"};
+    return ControlOutput{{input.v_ref_mps, std::clamp(omega, -limit, limit)}, true, {}};
   }
 
  private:
