@@ -1,8 +1,5 @@
 #include "command.hpp"
 
-#include <atomic>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 
 #include "cropnav/core/host.hpp"
@@ -56,45 +53,6 @@ void ScenarioOptions::declare(po::options_description& options,
       ("set", po::value(&sets)->composing(), "override a key: --set a.b.c=value (repeatable)")  //
       ("quiet", po::bool_switch(&quiet), "no progress line and no summary table");
   positional.add("scenario", 1);
-}
-
-void create_output_folder(const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create --out folder '" + dir + "': " + ec.message());
-}
-
-void write_output_file(const std::string& path, const std::function<void(std::ostream&)>& write) {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error("cannot open '" + path + "' for writing");
-  write(out);
-  out.close();
-  if (!out) throw std::runtime_error("cannot write '" + path + "'");
-}
-
-namespace {
-// The stop token of the run in progress, for the signal handler.
-std::atomic<StopToken*> g_stop_token{nullptr};
-
-extern "C" void request_stop(int signal_number) {
-  if (StopToken* token = g_stop_token.load()) token->request(signal_number);
-}
-}  // namespace
-
-StopOnSignals::StopOnSignals(StopToken& token) {
-  g_stop_token.store(&token);
-  struct sigaction action {};
-  action.sa_handler = request_stop;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;  // the second signal takes the default action
-  sigaction(SIGINT, &action, &previous_sigint_);
-  sigaction(SIGTERM, &action, &previous_sigterm_);
-}
-
-StopOnSignals::~StopOnSignals() {
-  sigaction(SIGINT, &previous_sigint_, nullptr);
-  sigaction(SIGTERM, &previous_sigterm_, nullptr);
-  g_stop_token.store(nullptr);
 }
 
 int exit_code_for_interrupt(const StopToken& token) {

@@ -2,8 +2,6 @@
 // registers itself with CROPNAV_COMMAND; main.cpp dispatches on the first argument.
 #pragma once
 
-#include <signal.h>
-
 #include <boost/program_options.hpp>
 #include <functional>
 #include <string>
@@ -68,28 +66,6 @@ struct ScenarioOptions {
                const std::string& scenario_help, const std::string& out_help,
                bool scenario_required);
   std::vector<Override> overrides() const { return parse_overrides(sets); }
-};
-
-/// Creates `dir` (and its parents); throws std::runtime_error naming it when that fails.
-void create_output_folder(const std::string& dir);
-
-/// Writes one output file through `write` and checks the stream after closing it, so a full
-/// disk is an error naming the file rather than a truncated file.
-void write_output_file(const std::string& path, const std::function<void(std::ostream&)>& write);
-
-/// While it lives, SIGINT and SIGTERM request a stop on `token` (the run loop stops at the
-/// next tick and the command writes its outputs); a second signal of the same kind kills the
-/// process as usual, for a run stuck inside a plugin. One at a time.
-class StopOnSignals {
- public:
-  explicit StopOnSignals(StopToken& token);
-  ~StopOnSignals();
-  StopOnSignals(const StopOnSignals&) = delete;
-  StopOnSignals& operator=(const StopOnSignals&) = delete;
-
- private:
-  struct sigaction previous_sigint_ {};
-  struct sigaction previous_sigterm_ {};
 };
 
 /// The exit code of a run stopped by a signal: 128 + the signal (130 SIGINT, 143 SIGTERM);

@@ -5,13 +5,13 @@
 //
 // A scenario whose backend is not ros1 (a simulated scenario, or the config.yaml a recorded run
 // left behind) is driven with the same robot, detector, controller and navigation on the ros1
-// backend with its defaults (on_backend(), backend_swap.hpp); `--set backend.params.*` then
-// applies to the ros1 backend. DIR/config.yaml is the configuration that was driven.
+// backend with its defaults (on_backend(), cropnav/core/backend_swap.hpp); `--set backend.params.*`
+// then applies to the ros1 backend. DIR/config.yaml is the configuration that was driven.
 #include <filesystem>
 #include <iostream>
 
-#include "backend_swap.hpp"
 #include "command.hpp"
+#include "cropnav/core/backend_swap.hpp"
 #include "field_run.hpp"
 
 namespace po = boost::program_options;

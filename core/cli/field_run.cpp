@@ -2,47 +2,26 @@
 #include "field_run.hpp"
 
 #include <filesystem>
-#include <iomanip>
 #include <iostream>
 
 #include "command.hpp"
 #include "cropnav/core/evaluator.hpp"
-#include "cropnav/core/trajectory.hpp"
+#include "cropnav/tools/files.hpp"
 #include "cropnav/tools/nav_overlay.hpp"
 #include "cropnav/tools/progress_line.hpp"
+#include "cropnav/tools/run_outputs.hpp"
 #include "cropnav/tools/run_plots.hpp"
 #include "cropnav/tools/run_summary.hpp"
+#include "cropnav/tools/stop_on_signals.hpp"
 
 namespace fs = std::filesystem;
 
 namespace cropnav::cli {
-namespace {
-
-/// metrics.json, trajectory.csv and events.log of a finished run.
-void write_run_outputs(const std::string& out_dir, const std::string& scenario_label,
-                       const Scenario& sc, const RunResult& result) {
-  const fs::path dir(out_dir);
-  write_output_file((dir / "metrics.json").string(),
-                    [&](std::ostream& out) { out << metrics_to_json(result.metrics); });
-  write_output_file((dir / "trajectory.csv").string(),
-                    [&](std::ostream& out) { write_trajectory_csv(result.record, out); });
-  write_output_file((dir / "events.log").string(), [&](std::ostream& out) {
-    out << "# " << scenario_label << " seed " << sc.run.get_int("seed") << "\n";
-    write_event_log(result.record, out);
-    const auto& samples = result.record.samples;
-    const double t_end = samples.empty() ? 0.0 : samples.back().t_s;
-    out << std::fixed << std::setprecision(2) << "t=" << t_end << "s stop: " << result.stop.message
-        << "\n";
-  });
-}
-
-}  // namespace
 
 FieldRun run_field_with_outputs(const Scenario& sc, const FieldRunOptions& options) {
   const std::string& out_dir = options.out_dir;
-  create_output_folder(out_dir);
-  write_output_file((fs::path(out_dir) / "config.yaml").string(),
-                    [&](std::ostream& out) { out << sc.effective_yaml; });
+  tools::create_output_folder(out_dir);
+  tools::write_text_file(fs::path(out_dir) / "config.yaml", sc.effective_yaml);
 
   tools::RunImagery imagery(out_dir, options.pictures, options.video_path,
                             sc.run.get_double("control_rate_hz"));
@@ -54,11 +33,11 @@ FieldRun run_field_with_outputs(const Scenario& sc, const FieldRunOptions& optio
   StopToken token;
   FieldRun run;
   {
-    const StopOnSignals signals(token);
+    const tools::StopOnSignals signals(token);
     RunControl control;
     control.stop = &token;
     run.result = run_field(sc, observers, control);
-    write_run_outputs(out_dir, options.scenario_label, sc, run.result);
+    tools::write_run_outputs(out_dir, options.scenario_label, sc.run.get_int("seed"), run.result);
   }
   run.exit_code = run.result.stop.code == StopCode::kInterrupted ? exit_code_for_interrupt(token)
                   : run.result.metrics.completed                 ? kExitOk
@@ -67,7 +46,7 @@ FieldRun run_field_with_outputs(const Scenario& sc, const FieldRunOptions& optio
   if (options.pictures) {
     std::string warning;
     if (!tools::write_run_plots(out_dir, run.result.record, sc.backend_plugin->ground_truth(),
-                         EvaluatorOptions{}.cover_radius_m, warning))
+                                EvaluatorOptions{}.cover_radius_m, warning))
       picture_warnings += warning;
   }
   if (!picture_warnings.empty()) {

@@ -2,34 +2,15 @@
 // pose (front.png, back.png) and a top view of the world (topdown.png).
 #include <filesystem>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <stdexcept>
 
 #include "command.hpp"
 #include "cropnav/core/host.hpp"
+#include "cropnav/tools/start_views.hpp"
 
 namespace po = boost::program_options;
 
 namespace cropnav::cli {
 namespace {
-
-// Writes an RGB/BGR/gray image view as PNG; throws on failure.
-void write_png(const ImageView& view, const std::filesystem::path& path) {
-  const int type = view.format == PixelFormat::kGray8 ? CV_8UC1 : CV_8UC3;
-  const cv::Mat wrapped(view.height, view.width, type, const_cast<std::uint8_t*>(view.data),
-                        static_cast<std::size_t>(view.stride_bytes));
-  cv::Mat bgr;
-  if (view.format == PixelFormat::kRgb8) {
-    cv::cvtColor(wrapped, bgr, cv::COLOR_RGB2BGR);
-  } else {
-    bgr = wrapped;
-  }
-  if (!cv::imwrite(path.string(), bgr)) {
-    throw std::runtime_error("cannot write " + path.string());
-  }
-  std::cout << path.string() << " (" << view.width << "x" << view.height << ")\n";
-}
 
 int render_command(const std::vector<std::string>& args) {
   po::options_description options("options");
@@ -58,32 +39,15 @@ int render_command(const std::vector<std::string>& args) {
   return run_guarded("render", [&]() {
     PluginHost host;
     const Scenario scenario = load_scenario(scenario_path, parse_overrides(sets), host);
-    Backend& backend = *scenario.backend_plugin;
-    try {
-      backend.start(*scenario.robot_plugin, scenario.world,
-                    static_cast<std::uint64_t>(scenario.run.get_int("seed")));
-    } catch (const std::invalid_argument& e) {
-      // The backend refuses world values that contradict each other: a configuration error.
-      throw ConfigError(scenario_path + ": " + e.what());
-    }
     std::filesystem::create_directories(out_dir);
-    const std::filesystem::path dir(out_dir);
-    for (const CameraId camera : {CameraId::kFront, CameraId::kBack}) {
-      ImageView frame;
-      if (!backend.grab(camera, frame)) {
-        throw std::runtime_error(std::string("backend '") + scenario.backend.plugin + "' gave no " +
-                                 to_string(camera) + " frame: " + backend.why());
-      }
-      write_png(frame, dir / (std::string(to_string(camera)) + ".png"));
-    }
-    ImageView overview;
-    if (backend.render_overview(topdown_px, overview)) {
-      write_png(overview, dir / "topdown.png");
-    } else {
+    const tools::StartViews views =
+        tools::write_start_views(scenario, scenario_path, out_dir, topdown_px);
+    for (const tools::WrittenImage& image : views.images)
+      std::cout << image.path.string() << " (" << image.width_px << "x" << image.height_px << ")\n";
+    if (!views.has_top_view) {
       std::cerr << "cropnav render: backend '" << scenario.backend.plugin
                 << "' has no top view; topdown.png not written\n";
     }
-    backend.stop();
     return kExitOk;
   });
 }

@@ -12,9 +12,11 @@
 #include <iomanip>
 #include <iostream>
 
-#include "backend_swap.hpp"
 #include "bag_support.hpp"
 #include "command.hpp"
+#include "cropnav/core/backend_swap.hpp"
+#include "cropnav/tools/files.hpp"
+#include "cropnav/tools/run_outputs.hpp"
 #include "field_run.hpp"
 
 #ifdef CROPNAV_HAVE_ROSBAG
@@ -54,7 +56,7 @@ std::string save_recorded_scenario(const std::string& bag_path, const ros1::BagS
     return false;
   });
   const std::string path = (fs::path(out_dir) / "recorded_scenario.yaml").string();
-  write_output_file(path, [&](std::ostream& out) { out << text; });
+  tools::write_text_file(path, text);
   return path;
 }
 
@@ -68,7 +70,7 @@ int replay_bag(ReplayArgs& args) {
   std::string& out_dir = args.common.out_dir;
   if (out_dir.empty())
     out_dir = (fs::path("out") / (fs::path(args.bag_path).stem().string() + "_replay")).string();
-  create_output_folder(out_dir);
+  tools::create_output_folder(out_dir);
   const ros1::BagSummary summary = ros1::read_bag_summary(args.bag_path);
   std::string scenario_path = args.common.scenario_path;
   if (scenario_path.empty())

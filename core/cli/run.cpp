@@ -3,13 +3,13 @@
 // metrics.json, trajectory.csv, the effective config.yaml, events.log and the pictures into
 // DIR; exit 0 when the field was completed. SIGINT/SIGTERM stop the run at the next tick: the
 // outputs are written as usual and the exit code is 130/143.
-#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
 #include "bag_support.hpp"
 #include "command.hpp"
 #include "cropnav/core/host.hpp"
+#include "cropnav/tools/default_scenario.hpp"
 #include "field_run.hpp"
 
 namespace po = boost::program_options;
@@ -17,31 +17,6 @@ namespace fs = std::filesystem;
 
 namespace cropnav::cli {
 namespace {
-
-constexpr const char* kDefaultScenario = "paper_test_field.yaml";
-
-/// The worlds/ folder: $CROPNAV_WORLDS_DIR, the source tree next to the build tree
-/// (<build>/bin/cropnav -> <source>/worlds), then the install prefix's share/cropnav/worlds.
-std::string find_default_scenario() {
-  std::vector<fs::path> candidates;
-  if (const char* env = std::getenv("CROPNAV_WORLDS_DIR")) candidates.push_back(env);
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    candidates.push_back(exe.parent_path().parent_path().parent_path() / "worlds");
-    candidates.push_back(exe.parent_path().parent_path() / "share" / "cropnav" / "worlds");
-  }
-  candidates.push_back("worlds");
-  for (const fs::path& dir : candidates)
-    if (fs::exists(dir / kDefaultScenario, ec)) return (dir / kDefaultScenario).string();
-  std::string tried;
-  for (const fs::path& dir : candidates) {
-    tried += ' ';  // two appends: `" " + string` trips a GCC 12 -Wrestrict false positive
-    tried += dir.string();
-  }
-  throw ConfigError(std::string("no SCENARIO given and the default scenario ") + kDefaultScenario +
-                    " was not found (looked in:" + tried + "; set CROPNAV_WORLDS_DIR)");
-}
 
 struct RunArgs {
   ScenarioOptions common;
@@ -53,7 +28,8 @@ struct RunArgs {
 
 /// The scenario with --set and --seed applied.
 Scenario load_run_scenario(RunArgs& args, const PluginHost& host) {
-  if (args.common.scenario_path.empty()) args.common.scenario_path = find_default_scenario();
+  if (args.common.scenario_path.empty())
+    args.common.scenario_path = tools::find_default_scenario().string();
   std::vector<Override> overrides = args.common.overrides();
   if (args.seed_given) {
     if (args.seed < 0 || args.seed > 4294967295LL)

@@ -2,4 +2,5 @@
 cropnav_add_test(cropnav_tools_tests
   SOURCES test_text_io.cpp test_sweep.cpp test_run_plots.cpp test_report.cpp
           test_run_summary.cpp
+          test_run_outputs.cpp
   LIBS cropnav::tools)

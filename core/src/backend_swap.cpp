@@ -1,11 +1,11 @@
 // See backend_swap.hpp.
-#include "backend_swap.hpp"
+#include "cropnav/core/backend_swap.hpp"
 
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 
-namespace cropnav::cli {
+namespace cropnav {
 namespace {
 
 constexpr const char* kParamsPrefix = "backend.params.";
@@ -133,4 +133,4 @@ Scenario on_backend(const Scenario& scenario, const std::string& backend,
   return out;
 }
 
-}  // namespace cropnav::cli
+}  // namespace cropnav

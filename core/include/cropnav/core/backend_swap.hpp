@@ -1,5 +1,6 @@
-// Running a scenario on another backend than the one it names: `cropnav drive` (ros1) and
-// `cropnav replay` (bag) take simulated scenarios and recorded runs' configurations as they are.
+// Running a scenario on another backend than the one it names, a configuration-level operation:
+// `cropnav drive` (ros1) and `cropnav replay` (bag) take simulated scenarios and recorded runs'
+// configurations as they are. Throws ConfigError for overrides the target backend refuses.
 #pragma once
 
 #include <string>
@@ -8,7 +9,7 @@
 #include "cropnav/core/config.hpp"
 #include "cropnav/core/host.hpp"
 
-namespace cropnav::cli {
+namespace cropnav {
 
 /// `--set` overrides split by whom they address: backend.* and world.* belong to the backend a
 /// scenario runs on, the rest to the scenario itself.
@@ -26,4 +27,4 @@ SplitOverrides split_backend_overrides(const std::vector<Override>& overrides);
 Scenario on_backend(const Scenario& scenario, const std::string& backend,
                     const std::vector<Override>& backend_overrides, const PluginHost& host);
 
-}  // namespace cropnav::cli
+}  // namespace cropnav
