@@ -40,8 +40,9 @@ TEST_CASE("a run's metrics, trajectory and event log are written into its folder
   const auto log = tools::read_text_file(dir / "events.log");
   REQUIRE(log);
   CHECK(log->rfind("# worlds/x.yaml seed 42\n", 0) == 0);
-  CHECK(log->size() >= 27);
-  CHECK(log->substr(log->size() - 27) == "t=1.23s stop: interrupted\n");
+  const std::string last_line = "\nt=1.23s stop: interrupted\n";
+  REQUIRE(log->size() >= last_line.size());
+  CHECK(log->substr(log->size() - last_line.size()) == last_line);
   const auto csv = tools::read_text_file(dir / "trajectory.csv");
   REQUIRE(csv);
   CHECK(csv->rfind("t_s,x_m,y_m,yaw_rad,v_mps,omega_radps,", 0) == 0);
