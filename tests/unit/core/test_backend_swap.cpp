@@ -1,6 +1,7 @@
 // on_backend() and split_backend_overrides() (cropnav/core/backend_swap.hpp) on the fixture
 // plugins: the backend a scenario runs on is replaced at the configuration level.
 #include <catch2/catch.hpp>
+#include <filesystem>
 #include <fstream>
 
 #include "cropnav/core/backend_swap.hpp"
@@ -43,7 +44,8 @@ TEST_CASE("on_backend applies backend.params overrides and rewrites the configur
   CHECK(wider.world.get_int("rows") == 6);  // same backend: the world is kept
   CHECK(wider.controller_plugin == original.controller_plugin);
   // The rewritten effective configuration loads back as the same scenario.
-  const std::string path = "test_backend_swap_config.yaml";
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "cropnav_test_backend_swap.yaml").string();
   {
     std::ofstream out(path);
     out << wider.effective_yaml;
@@ -52,6 +54,7 @@ TEST_CASE("on_backend applies backend.params overrides and rewrites the configur
   CHECK(reloaded.backend.params.get_int("frame_width_px") == 16);
   CHECK(reloaded.world.get_int("rows") == 6);
   CHECK(reloaded.detector.params.get_double("threshold") == 42.0);
+  std::filesystem::remove(path);
 }
 
 TEST_CASE("on_backend refuses keys the target backend does not take, naming them",
