@@ -2,6 +2,7 @@
 cropnav_add_test(cropnav_tools_tests
   SOURCES test_text_io.cpp test_sweep.cpp test_run_plots.cpp test_report.cpp
           test_run_summary.cpp
+          test_run_outputs.cpp
   LIBS cropnav::tools)
 
 # Further groups of tool tests keep their own list file (CMakeLists-<group>.cmake).
