@@ -1,4 +1,6 @@
 // `cropnav plugins [--params NAME] [--kind KIND]`: what the host finds, and what a plugin takes.
+#include <algorithm>
+#include <array>
 #include <iomanip>
 #include <iostream>
 
@@ -52,28 +54,45 @@ int print_params(const PluginHost& host, const std::string& name, const std::str
   PluginKind kind;
   parse_plugin_kind(matches[0].kind, kind);
   std::shared_ptr<Plugin> plugin = host.create(kind, name, matches[0].path);
+  // Columns as wide as their longest entry plus two spaces, so long names never run together.
   auto print_specs = [](const std::string& title, const ParamSpecs& specs) {
     std::cout << title << "\n";
-    if (specs.empty()) std::cout << "  (none)\n";
+    if (specs.empty()) {
+      std::cout << "  (none)\n";
+      return;
+    }
+    auto bound = [](const ParamSpec& s, double value) {
+      return s.type == ParamType::kInt ? to_string(ParamValue(static_cast<std::int64_t>(value)))
+                                       : to_string(ParamValue(value));
+    };
+    std::vector<std::array<std::string, 6>> rows;
+    rows.push_back({"NAME", "TYPE", "DEFAULT", "UNIT", "RANGE", "DOC"});
     for (const auto& s : specs) {
       std::string range;
       if (s.min || s.max) {
         // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "[" + std::string.
-        range.append("[").append(s.min ? to_string(ParamValue(*s.min)) : "-inf");
-        range.append(", ").append(s.max ? to_string(ParamValue(*s.max)) : "inf").append("]");
+        range.append("[").append(s.min ? bound(s, *s.min) : "-inf");
+        range.append(", ").append(s.max ? bound(s, *s.max) : "inf").append("]");
       }
       for (size_t i = 0; i < s.choices.size(); ++i) range += (i ? "|" : "") + s.choices[i];
-      std::cout << "  " << std::left << std::setw(28) << s.name << std::setw(7) << to_string(s.type)
-                << std::setw(12) << (s.default_value ? to_string(*s.default_value) : "(unset)")
-                << std::setw(8) << (s.unit.empty() ? "-" : s.unit) << std::setw(20)
-                << (range.empty() ? "-" : range) << s.doc << "\n";
+      rows.push_back({s.name, to_string(s.type),
+                      s.default_value ? to_string(*s.default_value) : "(unset)",
+                      s.unit.empty() ? "-" : s.unit, range.empty() ? "-" : range, s.doc});
+    }
+    std::array<size_t, 6> width{};
+    for (const auto& row : rows) {
+      for (size_t c = 0; c < row.size(); ++c) width[c] = std::max(width[c], row[c].size() + 2);
+    }
+    for (const auto& row : rows) {
+      std::cout << "  ";
+      for (size_t c = 0; c + 1 < row.size(); ++c) {
+        std::cout << std::left << std::setw(static_cast<int>(width[c])) << row[c];
+      }
+      std::cout << row.back() << "\n";
     }
   };
   std::cout << matches[0].kind << " '" << name << "' (" << matches[0].path << ")\n"
             << matches[0].summary << "\n\n";
-  std::cout << "  " << std::left << std::setw(28) << "NAME" << std::setw(7) << "TYPE"
-            << std::setw(12) << "DEFAULT" << std::setw(8) << "UNIT" << std::setw(20) << "RANGE"
-            << "DOC\n";
   print_specs("params:", plugin->parameters());
   if (auto backend = std::dynamic_pointer_cast<Backend>(plugin)) {
     std::cout << "\n";
