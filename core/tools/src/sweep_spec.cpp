@@ -19,6 +19,9 @@ namespace fs = std::filesystem;
 namespace cropnav::tools {
 namespace {
 
+constexpr std::uintmax_t kMaxSweepFileBytes = 1u << 20;
+constexpr int kMaxSweepRuns = 100000;
+
 /// A sweep file being read: every error names the file and the node's place in it.
 struct Reader {
   std::string file;
@@ -200,9 +203,22 @@ SweepSpec load_sweep(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw_config_error(whole, "", "sweep file not found");
   if (fs::is_directory(path, ec)) throw_config_error(whole, "", "is a directory, expected YAML");
+  // A FIFO or device would block or stream forever.
+  if (!fs::is_regular_file(path, ec)) {
+    throw_config_error(whole, "", "not a regular file (a FIFO, socket or device); expected YAML");
+  }
+  if (fs::file_size(path, ec) > kMaxSweepFileBytes) {
+    throw_config_error(whole, "",
+                       "larger than " + std::to_string(kMaxSweepFileBytes) + " bytes allowed");
+  }
   YAML::Node root;
   try {
-    root = YAML::LoadFile(r.file);
+    const std::vector<YAML::Node> documents = YAML::LoadAllFromFile(r.file);
+    if (documents.size() > 1) {
+      throw_config_error(mark_location(r.file, documents[1].Mark()), "",
+                         "more than one YAML document (a second '---'); a sweep is one document");
+    }
+    if (!documents.empty()) root = documents[0];
   } catch (const YAML::BadFile&) {
     throw_config_error(whole, "", "can not be read");
   } catch (const YAML::Exception& e) {
@@ -225,7 +241,7 @@ SweepSpec load_sweep(const fs::path& path) {
       const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), seed);
       if (error != std::errc() || end != text.data() + text.size() || seed < 0 ||
           seed > 4294967295LL) {
-        r.fail(node, "seeds", "expected integers 0..4294967295, found '" + text + "'");
+        r.fail(node, "seeds", "expected integers 0..4294967295, found '" + excerpt(text) + "'");
       }
       spec.seeds.push_back(seed);
     }
@@ -253,6 +269,15 @@ SweepSpec load_sweep(const fs::path& path) {
   const bool scenario_axis =
       std::any_of(spec.axes.begin(), spec.axes.end(),
                   [](const SweepAxis& a) { return a.keys[0] == "scenario"; });
+  double run_count = static_cast<double>(spec.seeds.size());
+  for (const SweepAxis& axis : spec.axes) run_count *= static_cast<double>(axis.values.size());
+  if (run_count > kMaxSweepRuns) {
+    std::ostringstream count;
+    count << std::setprecision(3) << run_count;
+    throw_config_error(whole, "grid",
+                       count.str() + " runs (seeds times every axis's values), more than " +
+                           std::to_string(kMaxSweepRuns) + " allowed in one sweep");
+  }
   if (spec.scenario.empty() && !scenario_axis) {
     throw_config_error(whole, "scenario", "missing (give `scenario:` or a `scenario` grid axis)");
   }
