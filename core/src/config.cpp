@@ -3,15 +3,21 @@
 // while every later error still points at the place the value came from.
 #include "cropnav/core/config.hpp"
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
+#include <unordered_set>
 
 #include "cropnav/core/host.hpp"
 #include "cropnav/core/source_location.hpp"
@@ -59,9 +65,41 @@ const char* kind_text(const Node& node) {
   throw_config_error(loc, key_path, what);
 }
 
-Node convert(const YAML::Node& yaml, const std::string& file) {
+// Bounds on what one scenario may make the loader do, so a small hostile or mistaken file
+// (an alias bomb, a FIFO, an include diamond) fails fast with a message instead of exhausting
+// time or memory.
+constexpr std::size_t kMaxNodes = 100000;           // after alias expansion, all files together
+constexpr int kMaxNesting = 64;                     // maps and lists inside each other
+constexpr std::uintmax_t kMaxFileBytes = 4u << 20;  // per scenario or include file
+constexpr std::size_t kMaxIncludeDepth = 16;
+constexpr std::size_t kMaxIncludeFiles = 256;
+
+struct ConvertBudget {
+  std::size_t nodes = 0;
+};
+
+// A plain scalar has tag "?", a quoted one "!"; anything else is an explicit tag such as !!str,
+// which would let a value skip the strict typing below.
+void check_tag(const YAML::Node& yaml, const Location& loc, const std::string& key_path) {
+  const std::string& tag = yaml.Tag();
+  if (tag.empty() || tag == "?" || tag == "!") return;
+  fail(loc, key_path,
+       "YAML tags are not supported (found '" + excerpt(tag) + "'); write the plain value");
+}
+
+Node convert(const YAML::Node& yaml, const std::string& file, ConvertBudget& budget,
+             const std::string& key_path = "", int depth = 0) {
   Node node;
   node.loc = mark_location(file, yaml.Mark());
+  if (++budget.nodes > kMaxNodes) {
+    fail(node.loc, key_path,
+         "more than " + std::to_string(kMaxNodes) +
+             " values after expanding aliases (*name); is an anchor referenced in a loop?");
+  }
+  if (depth > kMaxNesting) {
+    fail(node.loc, key_path, "nested deeper than " + std::to_string(kMaxNesting) + " levels");
+  }
+  if (yaml.IsDefined()) check_tag(yaml, node.loc, key_path);
   switch (yaml.Type()) {
     case YAML::NodeType::Undefined:
     case YAML::NodeType::Null:
@@ -74,38 +112,103 @@ Node convert(const YAML::Node& yaml, const std::string& file) {
       break;
     case YAML::NodeType::Sequence:
       node.kind = Node::Kind::kSeq;
-      for (const auto& item : yaml) node.seq.push_back(convert(item, file));
+      for (const auto& item : yaml)
+        node.seq.push_back(convert(item, file, budget, key_path, depth + 1));
       break;
-    case YAML::NodeType::Map:
+    case YAML::NodeType::Map: {
       node.kind = Node::Kind::kMap;
+      std::unordered_set<std::string> seen;
       for (const auto& item : yaml) {
         const Location key_loc = mark_location(file, item.first.Mark());
-        if (!item.first.IsScalar()) fail(key_loc, "", "map keys must be plain names");
+        if (!item.first.IsScalar()) fail(key_loc, key_path, "map keys must be plain names");
+        check_tag(item.first, key_loc, key_path);
         const std::string key = item.first.Scalar();
-        if (node.find(key)) fail(key_loc, key, "duplicate key");
-        Node child = convert(item.second, file);
+        // Not quoted back: a file that is not a scenario (a password file, say) yields its
+        // first line as a key.
+        if (key.empty() || !std::all_of(key.begin(), key.end(), [](char c) {
+              return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' ||
+                     c == '.';
+            })) {
+          fail(key_loc, key_path,
+               "map keys must be plain names (letters, digits, '_', '-', '.'), found one of " +
+                   std::to_string(key.size()) + " characters that is not");
+        }
+        const std::string child_path = key_path.empty() ? key : key_path + "." + key;
+        if (!seen.insert(key).second) fail(key_loc, child_path, "duplicate key");
+        Node child = convert(item.second, file, budget, child_path, depth + 1);
         child.key_loc = key_loc;
         // yaml-cpp marks an empty value at the next token; the key is where the user looks.
         if (child.kind == Node::Kind::kNull || child.loc.line == 0) child.loc = key_loc;
         node.map.emplace_back(key, std::move(child));
       }
       break;
+    }
   }
   return node;
 }
 
-Node parse_file(const std::string& path) {
-  if (!fs::exists(path)) throw ConfigError(path + ": scenario file not found");
-  if (fs::is_directory(path)) throw ConfigError(path + ": is a directory, expected a YAML file");
-  YAML::Node yaml;
+// The whole file, refusing anything but a regular file of bounded size: a FIFO or device would
+// block or stream forever, and /proc files report no size.
+std::string read_scenario_text(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (ec || !fs::exists(status))
+    throw ConfigError(excerpt(path, 300) + ": scenario file not found");
+  if (fs::is_directory(status)) {
+    throw ConfigError(excerpt(path, 300) + ": is a directory, expected a YAML file");
+  }
+  if (!fs::is_regular_file(status)) {
+    throw ConfigError(excerpt(path, 300) +
+                      ": not a regular file (a FIFO, socket or device); expected a YAML file");
+  }
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw ConfigError(excerpt(path, 300) + ": can not be read: " + ec.message());
+  if (size > kMaxFileBytes) {
+    throw ConfigError(excerpt(path, 300) + ": " + std::to_string(size) + " bytes, larger than " +
+                      std::to_string(kMaxFileBytes) + " bytes allowed for a scenario file");
+  }
+  std::string text;
+  bool read_error = false;
   try {
-    yaml = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ConfigError(path + ": can not be read");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      throw ConfigError(excerpt(path, 300) + ": can not be read: " + std::strerror(errno));
+    }
+    char buffer[65536];
+    while (in.read(buffer, sizeof(buffer)) || in.gcount() > 0) {
+      text.append(buffer, static_cast<std::size_t>(in.gcount()));
+      // The size stat gave may be 0 or wrong (/proc files): bound what is actually read.
+      if (text.size() > kMaxFileBytes) {
+        throw ConfigError(excerpt(path, 300) + ": larger than " + std::to_string(kMaxFileBytes) +
+                          " bytes allowed for a scenario file");
+      }
+      if (in.eof()) break;
+    }
+    read_error = in.bad();
+  } catch (const std::ios_base::failure&) {
+    read_error = true;  // libstdc++'s filebuf throws on a failing read()
+  }
+  if (read_error) throw ConfigError(excerpt(path, 300) + ": can not be read (I/O error)");
+  return text;
+}
+
+Node parse_file(const std::string& path, ConvertBudget& budget) {
+  const std::string text = read_scenario_text(path);
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(text);
+  } catch (const YAML::DeepRecursion& e) {
+    fail(mark_location(path, e.mark), "",
+         "nested too deeply (more than " + std::to_string(e.depth()) + " levels)");
   } catch (const YAML::Exception& e) {
     fail(mark_location(path, e.mark), "", "YAML syntax error: " + e.msg);
   }
-  Node root = convert(yaml, path);
+  if (documents.size() > 1) {
+    fail(mark_location(path, documents[1].Mark()), "",
+         "more than one YAML document (a second '---'); a scenario is one document");
+  }
+  YAML::Node yaml = documents.empty() ? YAML::Node() : documents[0];
+  Node root = convert(yaml, path, budget);
   if (root.kind == Node::Kind::kNull) {
     root.kind = Node::Kind::kMap;  // an empty file: every required section will be missing
     root.loc = Location{path, 1, 1};
@@ -125,26 +228,43 @@ void merge_into(Node& base, const Node& over) {
     if (base.key_loc.file.empty()) base.key_loc = key_loc;
     return;
   }
+  // Indexed by key so merging large maps stays O(n log n).
+  std::map<std::string, std::size_t> index;
+  for (std::size_t i = 0; i < base.map.size(); ++i) index.emplace(base.map[i].first, i);
   for (const auto& [key, value] : over.map) {
-    if (Node* existing = base.find(key)) {
-      merge_into(*existing, value);
+    const auto found = index.find(key);
+    if (found != index.end()) {
+      merge_into(base.map[found->second].second, value);
     } else {
+      index.emplace(key, base.map.size());
       base.map.emplace_back(key, value);
     }
   }
 }
 
-Node load_with_includes(const std::string& path, std::vector<std::string>& chain) {
+// One load's state: the include chain (for cycles), each file parsed once (a diamond of
+// includes would otherwise be parsed 2^depth times) and the shared node budget.
+struct LoadState {
+  std::vector<std::string> chain;
+  std::map<std::string, Node> loaded;  // by canonical path, includes already merged
+  ConvertBudget budget;
+};
+
+Node load_with_includes(const std::string& path, LoadState& state) {
   const std::string canonical = fs::weakly_canonical(path).string();
+  auto& chain = state.chain;
   if (std::find(chain.begin(), chain.end(), canonical) != chain.end()) {
     std::string cycle;
     for (auto it = std::find(chain.begin(), chain.end(), canonical); it != chain.end(); ++it) {
       cycle += *it + " -> ";
     }
-    throw ConfigError(path + ": include cycle: " + cycle + canonical);
+    throw ConfigError(excerpt(path, 300) + ": include cycle: " + excerpt(cycle + canonical, 1000));
+  }
+  if (const auto cached = state.loaded.find(canonical); cached != state.loaded.end()) {
+    return cached->second;
   }
   chain.push_back(canonical);
-  Node own = parse_file(path);
+  Node own = parse_file(path, state.budget);
   Node merged;
   merged.kind = Node::Kind::kMap;
   merged.loc = own.loc;
@@ -165,18 +285,28 @@ Node load_with_includes(const std::string& path, std::vector<std::string>& chain
     } else {
       fail(include.loc, "include", "expected a file name or a list of file names");
     }
+    if (!files.empty() && chain.size() > kMaxIncludeDepth) {
+      fail(files.front()->loc, "include",
+           "includes nested deeper than " + std::to_string(kMaxIncludeDepth) + " files");
+    }
     for (const Node* file : files) {
       fs::path included(file->scalar);
       if (included.is_relative()) included = fs::path(path).parent_path() / included;
-      if (!fs::exists(included)) {
-        fail(file->loc, "include", "included file " + included.string() + " not found");
+      std::error_code ec;
+      if (!fs::exists(included, ec)) {
+        fail(file->loc, "include", "included file '" + excerpt(included.string()) + "' not found");
       }
-      merge_into(merged, load_with_includes(included.string(), chain));
+      if (state.loaded.size() >= kMaxIncludeFiles) {
+        fail(file->loc, "include",
+             "more than " + std::to_string(kMaxIncludeFiles) + " included files in one scenario");
+      }
+      merge_into(merged, load_with_includes(included.string(), state));
     }
     own.map.erase(include_it);
   }
   merge_into(merged, own);
   chain.pop_back();
+  state.loaded.emplace(canonical, merged);
   return merged;
 }
 
@@ -193,7 +323,7 @@ void apply_override(Node& root, const Override& override_value) {
   const std::vector<std::string> parts = split_path(override_value.key_path);
   for (const auto& part : parts) {
     if (part.empty())
-      fail(loc, "", "empty component in key path '" + override_value.key_path + "'");
+      fail(loc, "", "empty component in key path '" + excerpt(override_value.key_path) + "'");
   }
   YAML::Node yaml;
   try {
@@ -201,7 +331,8 @@ void apply_override(Node& root, const Override& override_value) {
   } catch (const YAML::Exception& e) {
     fail(loc, override_value.key_path, "value is not valid YAML: " + e.msg);
   }
-  Node value = convert(yaml, loc.file);
+  ConvertBudget budget;
+  Node value = convert(yaml, loc.file, budget);
   value.loc = loc;
   value.key_loc = loc;
   Node* node = &root;
@@ -237,8 +368,13 @@ std::string range_text(const ParamSpec& spec) {
   if (!spec.unit.empty()) text += ", unit " + spec.unit;
   if (spec.min || spec.max) {
     std::ostringstream out;
-    out << ", range [" << (spec.min ? to_string(ParamValue(*spec.min)) : "-inf") << ", "
-        << (spec.max ? to_string(ParamValue(*spec.max)) : "inf") << "]";
+    // An int's bounds are whole numbers: print them as the user would write them.
+    auto bound = [&](double value) {
+      return spec.type == ParamType::kInt ? to_string(ParamValue(static_cast<std::int64_t>(value)))
+                                          : to_string(ParamValue(value));
+    };
+    out << ", range [" << (spec.min ? bound(*spec.min) : "-inf") << ", "
+        << (spec.max ? bound(*spec.max) : "inf") << "]";
     text += out.str();
   }
   if (!spec.choices.empty()) {
@@ -289,7 +425,7 @@ ParamValue typed_value(const ParamSpec& spec, const Node& node, const std::strin
   if (node.kind != Node::Kind::kScalar)
     fail(node.loc, key_path, expected + ", found " + kind_text(node));
   const std::string& text = node.scalar;
-  const std::string found = expected + ", found '" + text + "'";
+  const std::string found = expected + ", found '" + excerpt(text) + "'";
   switch (spec.type) {
     case ParamType::kBool: {
       bool b = false;
@@ -300,7 +436,8 @@ ParamValue typed_value(const ParamSpec& spec, const Node& node, const std::strin
       std::int64_t i = 0;
       if (node.quoted || !parse_int(text, i)) fail(node.loc, key_path, found);
       if ((spec.min && i < *spec.min) || (spec.max && i > *spec.max)) {
-        fail(node.loc, key_path, "value " + text + " out of range (" + expected.substr(9) + ")");
+        fail(node.loc, key_path,
+             "value " + excerpt(text) + " out of range (" + expected.substr(9) + ")");
       }
       return i;
     }
@@ -308,14 +445,16 @@ ParamValue typed_value(const ParamSpec& spec, const Node& node, const std::strin
       double d = 0.0;
       if (node.quoted || !parse_double(text, d)) fail(node.loc, key_path, found);
       if ((spec.min && d < *spec.min) || (spec.max && d > *spec.max)) {
-        fail(node.loc, key_path, "value " + text + " out of range (" + expected.substr(9) + ")");
+        fail(node.loc, key_path,
+             "value " + excerpt(text) + " out of range (" + expected.substr(9) + ")");
       }
       return d;
     }
     case ParamType::kString: {
       if (!spec.choices.empty() &&
           std::find(spec.choices.begin(), spec.choices.end(), text) == spec.choices.end()) {
-        fail(node.loc, key_path, "value '" + text + "' not allowed (" + expected.substr(9) + ")");
+        fail(node.loc, key_path,
+             "value '" + excerpt(text) + "' not allowed (" + expected.substr(9) + ")");
       }
       return text;
     }
@@ -401,6 +540,16 @@ RawPluginSection read_plugin_section(const Node& root, const std::string& sectio
   }
   raw.plugin = plugin->scalar;
   raw.plugin_loc = plugin->loc;
+  // Names go into messages and library file names; a long or odd one is a mistake.
+  const bool plain_name =
+      raw.plugin.size() <= 64 && std::all_of(raw.plugin.begin(), raw.plugin.end(), [](char c) {
+        return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.';
+      });
+  if (!plain_name) {
+    fail(plugin->loc, section + ".plugin",
+         "'" + excerpt(raw.plugin) +
+             "' is not a plugin name (up to 64 letters, digits, '_', '-' or '.')");
+  }
   if (const Node* library = node->find("library")) {
     if (library->kind != Node::Kind::kScalar) {
       fail(library->loc, section + ".library", "expected a path to a plugin library");
@@ -499,17 +648,19 @@ void emit_plugin_section(YAML::Emitter& out, const std::string& name, const Plug
 Override parse_override(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos) {
-    throw ConfigError("--set " + text + ": expected KEY=VALUE (e.g. --set detector.params.x=1)");
+    throw ConfigError("--set " + excerpt(text, 200) +
+                      ": expected KEY=VALUE (e.g. --set detector.params.x=1)");
   }
   Override result{text.substr(0, eq), text.substr(eq + 1)};
-  if (result.key_path.empty()) throw ConfigError("--set " + text + ": missing key before '='");
+  if (result.key_path.empty())
+    throw ConfigError("--set " + excerpt(text, 200) + ": missing key before '='");
   return result;
 }
 
 Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides,
                        const PluginHost& host) {
-  std::vector<std::string> chain;
-  Node root = load_with_includes(path, chain);
+  LoadState state;
+  Node root = load_with_includes(path, state);
   for (const auto& override_value : overrides) apply_override(root, override_value);
 
   static const std::vector<std::string> kSections = {

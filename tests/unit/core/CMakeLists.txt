@@ -1,6 +1,6 @@
 cropnav_add_test(cropnav_core_tests
   SOURCES test_params.cpp test_host.cpp test_config.cpp test_config_corpus.cpp
-          test_camera_model.cpp test_cli.cpp
+          test_camera_model.cpp test_cli.cpp test_config_limits.cpp
   LIBS Boost::filesystem)
 add_dependencies(cropnav_core_tests cropnav_test_plugins cropnav)
 target_compile_definitions(cropnav_core_tests PRIVATE

@@ -3,6 +3,7 @@
 // Header-only and free of yaml-cpp: mark_location() takes any YAML::Mark-like type.
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "cropnav/core/config.hpp"
@@ -27,12 +28,35 @@ SourceLocation mark_location(const std::string& file, const Mark& mark) {
   return SourceLocation{file, mark.line + 1, mark.column + 1};
 }
 
-/// "LOCATION: key.path: what" (the key path left out when empty).
+/// At most `max_chars` of `text` for quoting input back in a message: control and non-ASCII
+/// bytes escaped as \xNN, longer text cut with "..." and its full length, so a huge or binary
+/// value (or the first line of a file that is not YAML) never floods the terminal.
+inline std::string excerpt(const std::string& text, std::size_t max_chars = 60) {
+  static const char* kHex = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (out.size() >= max_chars) {
+      return out + "... (" + std::to_string(text.size()) + " bytes)";
+    }
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 0xf];
+    }
+  }
+  return out;
+}
+
+/// "LOCATION: key.path: what" (the key path left out when empty). Keys and messages are bounded
+/// (see excerpt) since both may carry user input.
 inline std::string located_message(const SourceLocation& location, const std::string& key_path,
                                    const std::string& what) {
-  std::string message = location.str() + ": ";
-  if (!key_path.empty()) message += key_path + ": ";
-  return message + what;
+  std::string message = excerpt(location.str(), 300) + ": ";
+  if (!key_path.empty()) message += excerpt(key_path, 120) + ": ";
+  return message + excerpt(what, 1000);
 }
 
 /// Throws ConfigError(located_message(...)).

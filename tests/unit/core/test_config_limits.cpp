@@ -1,0 +1,152 @@
+// Inputs too big, too many or not files at all: `cropnav check` must refuse each with exit 2, a
+// message naming the file, in well under a second and without growing large. The inputs are
+// generated here (they are big, or are FIFOs) rather than kept in scenarios/bad/.
+#include <sys/resource.h>
+#include <sys/stat.h>
+
+#include <boost/filesystem.hpp>
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <fstream>
+
+#include "process.hpp"
+
+namespace fs = boost::filesystem;
+
+namespace {
+
+const char* kSections =
+    "backend: {plugin: fixture}\nrobot: {plugin: fixture}\ndetector: {plugin: fixture}\n"
+    "controller: {plugin: fixture}\n";
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / fs::unique_path("cropnav-limits-%%%%%%%%");
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+void write(const fs::path& file, const std::string& text) {
+  std::ofstream out(file.string(), std::ios::binary);
+  out << text;
+}
+
+// Largest resident size of any finished child so far, in MB (monotonic, so checking after each
+// run bounds that run).
+double children_max_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_CHILDREN, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+struct Checked {
+  cropnav::test::ProcessResult result;
+  double seconds = 0.0;
+};
+
+Checked check(const fs::path& scenario, const std::string& extra = "") {
+  const auto start = std::chrono::steady_clock::now();
+  Checked checked;
+  // `timeout` turns a hang into a failure rather than a stuck suite.
+  checked.result = cropnav::test::run_process(std::string("CROPNAV_PLUGIN_PATH=") +
+                                              CROPNAV_TEST_PLUGIN_DIR + " timeout 20 " +
+                                              CROPNAV_BIN + " check " + scenario.string() + extra);
+  checked.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return checked;
+}
+
+void require_refused(const Checked& checked, const std::string& located, const std::string& text) {
+  INFO("output: " << checked.result.output.substr(0, 2000));
+  CHECK(checked.result.exit_code == 2);
+  CHECK_THAT(checked.result.output, Catch::Contains(located));
+  CHECK_THAT(checked.result.output, Catch::Contains(text));
+  CHECK(std::count(checked.result.output.begin(), checked.result.output.end(), '\n') == 1);
+  CHECK(checked.result.output.size() < 2000);
+  CHECK(checked.seconds < 1.0);
+  CHECK(children_max_rss_mb() < 200.0);
+}
+
+}  // namespace
+
+TEST_CASE("many top-level keys are checked in near-linear time", "[config][cli][limits]") {
+  TempDir dir;
+  std::string text = kSections;
+  for (int i = 0; i < 40000; ++i) text += "key_" + std::to_string(i) + ": 1\n";
+  text += "key_17: 2\n";
+  const fs::path file = dir.path / "many_keys.yaml";
+  write(file, text);
+  require_refused(check(file), file.string() + ":40005:1:", "key_17: duplicate key");
+}
+
+TEST_CASE("an include diamond is parsed once per file", "[config][cli][limits]") {
+  TempDir dir;
+  const int depth = 15;
+  for (int i = 0; i < depth; ++i) {
+    const std::string next = "level_" + std::to_string(i + 1) + ".yaml";
+    write(dir.path / ("level_" + std::to_string(i) + ".yaml"),
+          "include: [" + next + ", " + next + "]\n");
+  }
+  write(dir.path / ("level_" + std::to_string(depth) + ".yaml"),
+        std::string(kSections) + "world: {rows: 0}\n");
+  // 2^15 loads without a cache; with it, each file once, and the error still points into the
+  // deepest file.
+  const fs::path last = dir.path / ("level_" + std::to_string(depth) + ".yaml");
+  require_refused(check(dir.path / "level_0.yaml"), last.string() + ":5:", "world.rows");
+}
+
+TEST_CASE("includes nested too deeply are refused", "[config][cli][limits]") {
+  TempDir dir;
+  const int depth = 40;
+  for (int i = 0; i < depth; ++i) {
+    write(dir.path / ("chain_" + std::to_string(i) + ".yaml"),
+          "include: chain_" + std::to_string(i + 1) + ".yaml\n");
+  }
+  write(dir.path / ("chain_" + std::to_string(depth) + ".yaml"), kSections);
+  require_refused(check(dir.path / "chain_0.yaml"), ":1:", "includes nested deeper than 16");
+}
+
+TEST_CASE("FIFOs and special files are refused by name, never read", "[config][cli][limits]") {
+  TempDir dir;
+  const fs::path fifo = dir.path / "scenario.fifo";
+  REQUIRE(::mkfifo(fifo.string().c_str(), 0600) == 0);
+  require_refused(check(fifo), fifo.string() + ": not a regular file", "FIFO");
+
+  const fs::path includer = dir.path / "includes_fifo.yaml";
+  write(includer, "include: [scenario.fifo]\n");
+  require_refused(check(includer), fifo.string() + ": not a regular file", "FIFO");
+
+  const fs::path proc = dir.path / "includes_proc.yaml";
+  write(proc, "include: [/proc/self/mem]\n");
+  require_refused(check(proc), "/proc/self/mem: can not be read", "I/O error");
+}
+
+TEST_CASE("a file over the size limit is refused before parsing", "[config][cli][limits]") {
+  TempDir dir;
+  const fs::path big = dir.path / "big.yaml";
+  write(big, std::string(kSections) + "# " + std::string(5 << 20, 'x') + "\n");
+  require_refused(check(big), big.string() + ":", "larger than 4194304 bytes");
+}
+
+TEST_CASE("errors quote input back only as a short escaped excerpt", "[config][cli][limits]") {
+  TempDir dir;
+  // A file that is not YAML of ours (think /etc/shadow): its first line must not be echoed.
+  const fs::path secret = dir.path / "secret.txt";
+  const std::string secret_line = "root:$6$SECRETSECRETSECRETSECRETSECRETSECRETSECRETSECRET";
+  write(secret, secret_line + ":19000:0:99999:7:::\n");
+  const fs::path includer = dir.path / "includes_secret.yaml";
+  write(includer, "include: [secret.txt]\n");
+  const Checked included = check(includer);
+  require_refused(included, secret.string() + ":1:1:", "map keys must be plain names");
+  CHECK_THAT(included.result.output,
+             !Catch::Contains("SECRETSECRETSECRETSECRETSECRETSECRETSECRET"));
+
+  const fs::path long_name = dir.path / "long_plugin.yaml";
+  write(long_name, "backend: {plugin: fixture}\nrobot: {plugin: fixture}\ndetector: {plugin: " +
+                       std::string(1 << 20, 'p') + "}\ncontroller: {plugin: fixture}\n");
+  require_refused(check(long_name), long_name.string() + ":3:", "is not a plugin name");
+
+  const fs::path binary = dir.path / "binary_value.yaml";
+  write(binary, std::string(kSections) + "world: {rows: \"seven\\x01\\x1b[2J\"}\n");
+  const Checked escaped = check(binary);
+  require_refused(escaped, binary.string() + ":5:", "\\x1b");
+  CHECK_THAT(escaped.result.output, !Catch::Contains("\x1b"));
+}
