@@ -1,5 +1,5 @@
-# expect-key: world.
-# expect-line: LINE
+# expect-key: world.e
+# expect-line: 9
 # expect-text: after expanding aliases
 backend: {plugin: fixture}
 robot: {plugin: fixture}

@@ -1,4 +1,4 @@
-# expect-key: nested
+# expect-key: nested too deeply
 # expect-line: 9
 # expect-text: nested too deeply
 backend: {plugin: fixture}

@@ -1,5 +1,5 @@
-# expect-key: document
-# expect-line: LINE
+# expect-key: YAML document
+# expect-line: 9
 # expect-text: more than one YAML document
 backend: {plugin: fixture}
 robot: {plugin: fixture}
