@@ -3,6 +3,8 @@
 // generated here (they are big, or are FIFOs) rather than kept in scenarios/bad/.
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <boost/filesystem.hpp>
 #include <catch2/catch.hpp>
@@ -30,27 +32,43 @@ void write(const fs::path& file, const std::string& text) {
   out << text;
 }
 
-// Largest resident size of any finished child so far, in MB (monotonic, so checking after each
-// run bounds that run).
-double children_max_rss_mb() {
-  rusage usage{};
-  getrusage(RUSAGE_CHILDREN, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;
-}
-
 struct Checked {
   cropnav::test::ProcessResult result;
   double seconds = 0.0;
+  double max_rss_mb = 0.0;  // of the command and what it ran
 };
 
-Checked check(const fs::path& scenario, const std::string& extra = "") {
-  const auto start = std::chrono::steady_clock::now();
+// `cropnav check SCENARIO` through /bin/sh, reaped with wait4() for its own peak memory.
+Checked check(const fs::path& scenario) {
+  const std::string command = std::string("CROPNAV_PLUGIN_PATH=") + CROPNAV_TEST_PLUGIN_DIR +
+                              " timeout 20 " + CROPNAV_BIN + " check " + scenario.string() +
+                              " 2>&1";
   Checked checked;
-  // `timeout` turns a hang into a failure rather than a stuck suite.
-  checked.result = cropnav::test::run_process(std::string("CROPNAV_PLUGIN_PATH=") +
-                                              CROPNAV_TEST_PLUGIN_DIR + " timeout 20 " +
-                                              CROPNAV_BIN + " check " + scenario.string() + extra);
+  int pipe_fds[2];
+  REQUIRE(::pipe(pipe_fds) == 0);
+  const auto start = std::chrono::steady_clock::now();
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::dup2(pipe_fds[1], STDOUT_FILENO);
+    ::close(pipe_fds[0]);
+    ::close(pipe_fds[1]);
+    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(pipe_fds[1]);
+  char buffer[4096];
+  ssize_t n = 0;
+  while ((n = ::read(pipe_fds[0], buffer, sizeof(buffer))) > 0) {
+    checked.result.output.append(buffer, static_cast<size_t>(n));
+  }
+  ::close(pipe_fds[0]);
+  int status = 0;
+  rusage usage{};
+  REQUIRE(::wait4(pid, &status, 0, &usage) == pid);
   checked.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  checked.result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  checked.max_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
   return checked;
 }
 
@@ -62,7 +80,7 @@ void require_refused(const Checked& checked, const std::string& located, const s
   CHECK(std::count(checked.result.output.begin(), checked.result.output.end(), '\n') == 1);
   CHECK(checked.result.output.size() < 2000);
   CHECK(checked.seconds < 1.0);
-  CHECK(children_max_rss_mb() < 200.0);
+  CHECK(checked.max_rss_mb < 200.0);
 }
 
 }  // namespace
