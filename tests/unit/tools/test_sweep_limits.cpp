@@ -20,7 +20,7 @@ fs::path scratch(const std::string& name) {
   return dir;
 }
 
-std::string load_error(const fs::path& file) {
+std::string load_error_of(const fs::path& file) {
   try {
     tools::load_sweep(file);
   } catch (const ConfigError& e) {
@@ -32,7 +32,7 @@ std::string load_error(const fs::path& file) {
 std::string load_error(const std::string& body) {
   const fs::path file = scratch("error") / "sweep.yaml";
   tools::write_text_file(file, body);
-  return load_error(file);
+  return load_error_of(file);
 }
 
 }  // namespace
@@ -70,5 +70,5 @@ TEST_CASE("tools: sweep files: one document of a regular file", "[tools][sweep][
              Catch::Contains("sweep.yaml:3:1: more than one YAML document"));
   const fs::path fifo = scratch("fifo") / "sweep.fifo";
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
-  CHECK_THAT(load_error(fifo), Catch::Contains("sweep.fifo: not a regular file"));
+  CHECK_THAT(load_error_of(fifo), Catch::Contains("sweep.fifo: not a regular file"));
 }
