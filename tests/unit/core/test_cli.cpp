@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <regex>
 
 #include "process.hpp"
 
@@ -48,6 +49,11 @@ TEST_CASE("cropnav plugins --params prints name, type, default, unit, range, doc
   CHECK_THAT(ambiguous.output, Catch::Contains("--kind"));
   const auto backend = run_cropnav("plugins --params fixture --kind backend");
   CHECK_THAT(backend.output, Catch::Contains("world") && Catch::Contains("terrain.amplitude_m"));
+  // Int bounds print as ints; every column is at least two spaces from the next.
+  CHECK_THAT(backend.output, Catch::Contains("[1, 1000]") && !Catch::Contains("[1.0, 1000.0]"));
+  CHECK(std::regex_search(backend.output,
+                          std::regex("\n  terrain\\.amplitude_m  +double  +0\\.0  +m  +"
+                                     "\\[0\\.0, 1\\.0\\]  +terrain noise\n")));
   const auto missing = run_cropnav("plugins --params nothing_like_this");
   CHECK(missing.exit_code == 2);
 }
