@@ -151,10 +151,32 @@ std::vector<bool> crop_coverage(const GroundTruth& truth, const RunRecord& recor
   return covered;
 }
 
+void evaluate_commands(const RunRecord& record, RunMetrics& m) {
+  const auto& samples = record.samples;
+  double sum2 = 0.0, jerk2 = 0.0;
+  int n = 0, n_jerk = 0;
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const TrajectorySample& s = samples[i];
+    if (s.state != NavState::kFollowRow || !std::isfinite(s.omega_radps)) continue;
+    sum2 += s.omega_radps * s.omega_radps;
+    ++n;
+    if (i == 0) continue;
+    const TrajectorySample& p = samples[i - 1];
+    const double dt_s = s.t_s - p.t_s;
+    if (p.state != NavState::kFollowRow || !(dt_s > 0.0) || !std::isfinite(p.omega_radps)) continue;
+    const double rate = (s.omega_radps - p.omega_radps) / dt_s;
+    jerk2 += rate * rate;
+    ++n_jerk;
+  }
+  m.omega_rms_radps = n > 0 ? std::sqrt(sum2 / n) : 0.0;
+  m.omega_jerk_rms_radps2 = n_jerk > 0 ? std::sqrt(jerk2 / n_jerk) : 0.0;
+}
+
 RunMetrics evaluate_run(const GroundTruth& truth, const RunRecord& record,
                         const EvaluatorOptions& options) {
   RunMetrics m;
   const auto& samples = record.samples;
+  evaluate_commands(record, m);
   m.rows_total = static_cast<int>(truth.rows.size());
   if (!samples.empty()) m.sim_time_s = samples.back().t_s - samples.front().t_s;
 
@@ -305,6 +327,10 @@ const std::vector<MetricSpec> kSchema = {
      SummaryRow::kWithTruth, CROPNAV_REAL(missed_crops_per_row)},
     {"maneuver_space_m", "maneuvering space", "m", MetricType::kReal, 2, true, false,
      SummaryRow::kWithTruth, CROPNAV_REAL(maneuver_space_m)},
+    {"omega_rms_radps", "RMS yaw rate while following", "rad/s", MetricType::kReal, 3, true, false,
+     SummaryRow::kAlways, CROPNAV_REAL(omega_rms_radps)},
+    {"omega_jerk_rms_radps2", "RMS yaw-rate change while following", "rad/s²", MetricType::kReal, 3,
+     true, false, SummaryRow::kAlways, CROPNAV_REAL(omega_jerk_rms_radps2)},
     {"path_length_m", "path length", "m", MetricType::kReal, 1, false, false,
      SummaryRow::kWithTruth, CROPNAV_REAL(path_length_m)},
     {"sim_time_s", "simulated time", "s", MetricType::kReal, 1, false, false, SummaryRow::kAlways,

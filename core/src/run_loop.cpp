@@ -294,6 +294,7 @@ void evaluate(const Backend& backend, RunResult& result) {
   RunMetrics m = truth ? evaluate_run(*truth, record) : RunMetrics{};
   if (!truth && !record.samples.empty())
     m.sim_time_s = record.samples.back().t_s - record.samples.front().t_s;
+  if (!truth) evaluate_commands(record, m);
   m.wall_time_s = result.wall_time_s;
   m.real_time_factor = result.wall_time_s > 0.0 ? m.sim_time_s / result.wall_time_s : 0.0;
   const bool finished = result.finished_field && result.stop.code == StopCode::kFieldDone;

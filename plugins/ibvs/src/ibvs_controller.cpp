@@ -21,6 +21,7 @@ struct IbvsConfig {
   std::optional<double> tilt_deg;
   std::optional<double> height_m;
   std::optional<double> offset_m;
+  double omega_time_constant_s = 0.15;
 
   template <class V>
   void visit(V& v) {
@@ -41,6 +42,9 @@ struct IbvsConfig {
     v.field("offset_m", offset_m, Unit{"m"}, Range{0.0, 5.0},
             "|t_x|, camera distance ahead of/behind the centre of rotation the law assumes "
             "(default: the mount)");
+    v.field("omega_time_constant_s", omega_time_constant_s, Unit{"s"}, Range{0.0, 5.0},
+            "first-order low-pass on the yaw rate: the fitted row jitters from frame to frame "
+            "and the raw law passes that on to the drive train; 0: off");
   }
 };
 
@@ -58,9 +62,12 @@ class IbvsController final : public Controller {
     if (tilt_rad_) *tilt_rad_ *= kDegToRad;
     height_m_ = c.height_m;
     offset_m_ = c.offset_m;
+    omega_time_constant_s_ = c.omega_time_constant_s;
+    reset();
   }
 
-  void reset() override {}  // the law is memoryless
+  // A new row or camera: the filtered yaw rate of the old one means nothing there.
+  void reset() override { has_previous_ = false; }
 
   ControlOutput compute(const ControlInput& input) override {
     CameraMount mount = input.camera_setup.mount;
@@ -84,11 +91,28 @@ class IbvsController final : public Controller {
       return out;
     }
     const double limit = std::max(0.0, input.max_yaw_rate_radps);
-    out.command.omega_radps = std::clamp(r.omega_radps, -limit, limit);
+    out.command.omega_radps = std::clamp(smoothed(r.omega_radps, input.stamp_s), -limit, limit);
     return out;
   }
 
  private:
+  /// First-order low-pass over the ticks' stamps (a tick with no time step keeps the value).
+  double smoothed(double omega_radps, double stamp_s) {
+    if (omega_time_constant_s_ <= 0.0) return omega_radps;
+    if (has_previous_) {
+      const double dt_s = std::max(0.0, stamp_s - previous_stamp_s_);
+      const double alpha = dt_s / (omega_time_constant_s_ + dt_s);
+      omega_radps = filtered_omega_radps_ + alpha * (omega_radps - filtered_omega_radps_);
+    }
+    has_previous_ = true;
+    previous_stamp_s_ = stamp_s;
+    filtered_omega_radps_ = omega_radps;
+    return omega_radps;
+  }
+
+  double omega_time_constant_s_ = 0.0;
+  bool has_previous_ = false;
+  double previous_stamp_s_ = 0.0, filtered_omega_radps_ = 0.0;
   double gain_x_ = 1.0, gain_theta_ = 1.0, angle_weight_ = 1.0, column_angle_weight_ = 0.0;
   std::optional<double> tilt_rad_, height_m_, offset_m_;
 };

@@ -104,6 +104,49 @@ TEST_CASE("evaluator: no ground-truth poses gives zeros, never NaN", "[evaluator
   CHECK(m.missed_crops_per_row == Approx(51.0));
 }
 
+TEST_CASE("evaluator: yaw-rate RMS and its rate of change over follow_row ticks only",
+          "[evaluator]") {
+  // 10 Hz; following with ω alternating ±0.1 rad/s, then an exit with a large ω that must not
+  // count, then following again at a constant ω (no change, but the jump into it is across a
+  // non-following tick and does not count either).
+  RunRecord rec;
+  auto add = [&](double omega, NavState state) {
+    TrajectorySample s;
+    s.t_s = 0.1 * static_cast<double>(rec.samples.size());
+    s.omega_radps = omega;
+    s.state = state;
+    rec.samples.push_back(s);
+  };
+  for (int i = 0; i < 10; ++i) add(i % 2 ? 0.1 : -0.1, NavState::kFollowRow);
+  add(2.0, NavState::kExitRow);
+  add(-2.0, NavState::kEnterRow);
+  for (int i = 0; i < 10; ++i) add(0.1, NavState::kFollowRow);
+  RunMetrics m;
+  evaluate_commands(rec, m);
+  CHECK(m.omega_rms_radps == Approx(0.1));
+  // 9 jumps of 0.2 rad/s in 0.1 s and 9 of none: sqrt(9 · 2² / 18).
+  CHECK(m.omega_jerk_rms_radps2 == Approx(std::sqrt(9.0 * 4.0 / 18.0)));
+  // evaluate_run fills them too, ground truth or not.
+  const RunMetrics full = evaluate_run(two_rows(), rec);
+  CHECK(full.omega_jerk_rms_radps2 == Approx(m.omega_jerk_rms_radps2));
+  // A smooth ramp has a constant rate.
+  RunRecord ramp;
+  for (int i = 0; i < 20; ++i) {
+    TrajectorySample s;
+    s.t_s = 0.05 * i;
+    s.omega_radps = 0.01 * i;
+    s.state = NavState::kFollowRow;
+    ramp.samples.push_back(s);
+  }
+  RunMetrics r;
+  evaluate_commands(ramp, r);
+  CHECK(r.omega_jerk_rms_radps2 == Approx(0.2));
+  RunMetrics none;
+  evaluate_commands(RunRecord{}, none);
+  CHECK(none.omega_rms_radps == 0.0);
+  CHECK(none.omega_jerk_rms_radps2 == 0.0);
+}
+
 TEST_CASE("evaluator: metrics.json has exactly the schema's keys, in its order", "[evaluator]") {
   RunMetrics m;
   m.completed = true;
@@ -116,22 +159,13 @@ TEST_CASE("evaluator: metrics.json has exactly the schema's keys, in its order",
   for (auto it = std::sregex_iterator(json.begin(), json.end(), key_re);
        it != std::sregex_iterator(); ++it)
     keys.push_back((*it)[1]);
-  const std::vector<std::string> expected = {"completed",
-                                             "stop_reason",
-                                             "stop_code",
-                                             "rows_total",
-                                             "rows_visited",
-                                             "visited_pct",
-                                             "mean_dist_cm",
-                                             "std_dist_cm",
-                                             "missed_crops_per_row",
-                                             "maneuver_space_m",
-                                             "path_length_m",
-                                             "sim_time_s",
-                                             "wall_time_s",
-                                             "real_time_factor",
-                                             "commands_sanitized",
-                                             "ticks_without_control"};
+  const std::vector<std::string> expected = {
+      "completed",        "stop_reason",        "stop_code",
+      "rows_total",       "rows_visited",       "visited_pct",
+      "mean_dist_cm",     "std_dist_cm",        "missed_crops_per_row",
+      "maneuver_space_m", "omega_rms_radps",    "omega_jerk_rms_radps2",
+      "path_length_m",    "sim_time_s",         "wall_time_s",
+      "real_time_factor", "commands_sanitized", "ticks_without_control"};
   CHECK(keys == expected);
   std::vector<std::string> schema_keys;
   for (const MetricSpec& spec : run_metric_schema()) schema_keys.push_back(spec.key);

@@ -206,3 +206,48 @@ TEST_CASE("ibvs reports the singular point of its column law as no valid control
   in.feature = feature_at(lo - 0.05);
   CHECK(controller->compute(in).valid);
 }
+
+TEST_CASE("ibvs low-passes a jittering yaw rate and forgets it on reset", "[controller][ibvs]") {
+  PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
+  auto raw = host.create_controller("ibvs");
+  auto smooth = host.create_controller("ibvs");
+  ParamSet p = defaults_of(raw->parameters());
+  p.set("omega_time_constant_s", 0.0);
+  raw->configure(p);
+  smooth->configure(defaults_of(smooth->parameters()));
+  ControlInput in;
+  in.camera_setup = husky_like_camera(false);
+  in.feature.y = bottom_row_y(in.camera_setup.intrinsics);
+  in.v_ref_mps = 0.5;
+  in.max_yaw_rate_radps = 2.0;
+  // The fitted row jumps ±1 cm-ish from frame to frame at 20 Hz.
+  double raw_jump = 0.0, smooth_jump = 0.0, raw_prev = 0.0, smooth_prev = 0.0;
+  for (int tick = 0; tick < 40; ++tick) {
+    in.stamp_s = 0.05 * tick;
+    in.feature.x = tick % 2 ? 0.02 : -0.02;
+    const double w_raw = raw->compute(in).command.omega_radps;
+    const double w_smooth = smooth->compute(in).command.omega_radps;
+    if (tick > 10) {
+      raw_jump = std::max(raw_jump, std::abs(w_raw - raw_prev));
+      smooth_jump = std::max(smooth_jump, std::abs(w_smooth - smooth_prev));
+    }
+    raw_prev = w_raw;
+    smooth_prev = w_smooth;
+  }
+  REQUIRE(raw_jump > 0.01);
+  CHECK(smooth_jump < 0.5 * raw_jump);
+  // A steady feature: the filtered value converges to the law's value.
+  in.feature.x = 0.05;
+  double w_smooth = 0.0;
+  for (int tick = 40; tick < 100; ++tick) {
+    in.stamp_s = 0.05 * tick;
+    w_smooth = smooth->compute(in).command.omega_radps;
+  }
+  const double w_law = raw->compute(in).command.omega_radps;
+  CHECK(w_smooth == Approx(w_law).epsilon(1e-3));
+  // After reset the first value is the law's own (no memory of the old row).
+  smooth->reset();
+  in.feature.x = -0.05;
+  in.stamp_s += 0.05;
+  CHECK(smooth->compute(in).command.omega_radps == Approx(raw->compute(in).command.omega_radps));
+}

@@ -50,7 +50,7 @@ TEST_CASE("tools: run summary: headline and one row per shown metric, with units
     value_ends.insert(line.find_last_of("0123456789"));
     ++rows;
   }
-  CHECK(rows == 11);  // 8 ground-truth rows, 3 times
+  CHECK(rows == 13);  // 8 ground-truth rows, 2 command smoothness rows, 3 times
   CHECK(value_ends.size() == 1);
 }
 

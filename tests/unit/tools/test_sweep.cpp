@@ -195,7 +195,8 @@ TEST_CASE("tools: sweep aggregation: means over seeds per setting, every schema 
   CHECK(aggregate[0] == std::vector<std::string>{"group", "nav.mode", "runs", "failed",
                                                  "completed_pct", "visited_pct", "mean_dist_cm",
                                                  "std_dist_cm", "missed_crops_per_row",
-                                                 "maneuver_space_m", "real_time_factor"});
+                                                 "maneuver_space_m", "omega_rms_radps",
+                                                 "omega_jerk_rms_radps2", "real_time_factor"});
   CHECK(aggregate[1][4] == "50");  // completed_pct
   CHECK(aggregate[1][5] == "75");
   CHECK(aggregate[2][5] == "50");

@@ -34,6 +34,9 @@ struct RunMetrics {
   double std_dist_cm = 0.0;
   double missed_crops_per_row = 0.0;
   double maneuver_space_m = 0.0;  // mean over row changes of the travel past the row end
+  // Smoothness of the yaw-rate command over follow_row ticks (no ground truth needed).
+  double omega_rms_radps = 0.0;        // RMS of the commanded ω
+  double omega_jerk_rms_radps2 = 0.0;  // RMS of dω/dt between consecutive follow_row ticks
   double path_length_m = 0.0;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
@@ -49,6 +52,11 @@ struct RunMetrics {
 /// are skipped; an empty record gives zeros.
 RunMetrics evaluate_run(const GroundTruth& truth, const RunRecord& record,
                         const EvaluatorOptions& options = {});
+
+/// Fills omega_rms_radps and omega_jerk_rms_radps2 from the commands of the record's follow_row
+/// ticks (dω/dt from consecutive follow_row samples with increasing time); zeros without any.
+/// evaluate_run() calls it; a run without ground truth calls it alone.
+void evaluate_commands(const RunRecord& record, RunMetrics& metrics);
 
 /// Which crops `record`'s path covered: one entry per `truth.plants` element, true for a crop
 /// (row >= 0) whose distance to a path segment (consecutive samples with finite poses) is at
@@ -74,7 +82,7 @@ enum class SummaryRow {
 struct MetricSpec {
   const char* key;    // metrics.json key and summary.csv column
   const char* label;  // human name without the unit, e.g. "mean distance to the row"
-  const char* unit;   // "cm", "%", "m", "s", "x" or "" (a plain number)
+  const char* unit;   // "cm", "%", "m", "s", "x", "rad/s", "rad/s²" or "" (a plain number)
   MetricType type;
   int decimals;        // shown in summaries and reports (metrics.json keeps 10 digits)
   bool aggregated;     // averaged over seeds in a sweep's aggregate.csv
@@ -87,8 +95,8 @@ struct MetricSpec {
 
 /// Every metrics.json key, in file order: completed, stop_reason, stop_code, rows_total,
 /// rows_visited, visited_pct, mean_dist_cm, std_dist_cm, missed_crops_per_row,
-/// maneuver_space_m, path_length_m, sim_time_s, wall_time_s, real_time_factor,
-/// commands_sanitized, ticks_without_control.
+/// maneuver_space_m, omega_rms_radps, omega_jerk_rms_radps2, path_length_m, sim_time_s,
+/// wall_time_s, real_time_factor, commands_sanitized, ticks_without_control.
 const std::vector<MetricSpec>& run_metric_schema();
 
 /// The schema entry of `key`, or nullptr.
