@@ -90,12 +90,29 @@ Navigation::Selection Navigation::select(CameraId camera, const Detections& dete
     Vec3 g;
     if (!pixel_to_ground(setup, p.u_px, p.v_px, g)) continue;  // above the horizon
     const GroundCrop crop{p.u_px, p.v_px, g.x, g.y, p.area_px};
-    if (std::abs(window_.lateral_of(g.x, g.y)) <= 0.5 * config_.window_width_m)
+    const double lateral_m = std::abs(window_.lateral_of(g.x, g.y));
+    if (lateral_m <= 0.5 * config_.window_width_m) {
       sel.inside.push_back(crop);
-    else
+    } else {
       sel.outside.push_back(crop);
+      if (lateral_m < config_.row_spacing_m - 0.5 * config_.window_width_m) ++sel.between;
+    }
   }
+  require_row_contrast(sel);
   return sel;
+}
+
+void Navigation::require_row_contrast(Selection& sel) const {
+  if (config_.row_contrast_min <= 0.0 || sel.inside.empty()) return;
+  // Soil on both sides, from the window's edge to where the neighbour's window would begin.
+  const double between_width_m =
+      2.0 * std::max(0.0, config_.row_spacing_m - config_.window_width_m);
+  if (between_width_m <= 0.0) return;
+  const double inside_density = sel.inside.size() / config_.window_width_m;
+  const double between_density = sel.between / between_width_m;
+  if (inside_density >= config_.row_contrast_min * between_density) return;
+  sel.outside.insert(sel.outside.end(), sel.inside.begin(), sel.inside.end());
+  sel.inside.clear();
 }
 
 bool Navigation::fit_and_track(CameraId camera, const Selection& sel, NavigationOutput& out) {
@@ -181,6 +198,8 @@ bool Navigation::window_feature(CameraId camera, NavigationOutput& out) const {
 }
 
 void Navigation::on_command(const VelocityCommand& command, double dt_s) {
+  if (std::isfinite(command.v_mps) && dt_s > 0.0)
+    distance_without_row_m_ += std::abs(command.v_mps) * dt_s;
   const double ds = command.v_mps * dt_s, dyaw = command.omega_radps * dt_s;
   if (!(std::abs(ds) > 0.0 || std::abs(dyaw) > 0.0) || !std::isfinite(ds + dyaw)) return;
   // A point fixed on the ground, seen from the moved robot: p' = R(-dyaw) (p - t).
@@ -274,6 +293,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
              << " crops in the window";
         transition(stamp_s, NavState::kFollowRow, what.str());
         follow_distance_m_ = 0.0;
+        distance_without_row_m_ = 0.0;
         spacing_sum_m_ = 0.0;
         spacing_frames_ = 0;
         out.reset_controller = true;
@@ -357,6 +377,30 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
     }
     case NavState::kDone:
       break;
+  }
+
+  const bool row_held =
+      !sel.inside.empty() && (state_ == NavState::kFollowRow || state_ == NavState::kExitRow);
+  if (row_held) distance_without_row_m_ = 0.0;
+  if (state_ != NavState::kDone && distance_without_row_m_ > config_.headland_max_m) {
+    std::ostringstream what;
+    what << distance_without_row_m_ << " m without a row (headland_max_m " << config_.headland_max_m
+         << ")";
+    if (state_ == NavState::kEnterRow && rows_followed_ > 0) {
+      // The same end as enter_max_distance_m, met earlier: no further row.
+      done_reason_ = "field done";
+      finished_field_ = true;
+      done_cause_ = DoneCause::kFieldDone;
+      what << ": no further row";
+    } else if (state_ == NavState::kEnterRow) {
+      done_reason_ = "no row found";
+      done_cause_ = DoneCause::kNoRowFound;
+    } else {
+      done_reason_ = "lost the row";
+      done_cause_ = DoneCause::kRowLost;
+      what << ": lost the row";
+    }
+    transition(stamp_s, NavState::kDone, what.str());
   }
 
   out.state = state_;

@@ -9,6 +9,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -41,6 +42,10 @@ struct KinematicWorld {
   std::string start_error;     // start() throws this when not empty
   std::string describe_error;  // the robot's describe() throws this when not empty
   double stop_after_s = std::numeric_limits<double>::infinity();  // step() fails from then on
+  /// Sensor noise: blobs at uniformly random pixels added to every frame (seeded: a run is
+  /// reproducible), the way strong image noise with exposure flicker looks to the detector.
+  int noise_blobs_per_frame = 0;
+  std::mt19937 noise_rng{7};
   /// Called by step() before it integrates (tests use it to raise a stop request, say).
   std::function<void(double t_s)> on_step;
 
@@ -150,6 +155,11 @@ class KinematicDetector final : public Detector {
       double u = 0.0, v = 0.0;
       if (project_robot_point(cam, q, u, v) && u >= 0 && u <= u_max && v >= 0 && v <= v_max)
         out.plants.push_back({u, v, 40.0});
+    }
+    std::uniform_real_distribution<double> u_px(0.0, u_max), v_px(0.0, v_max);
+    for (int i = 0; i < world_->noise_blobs_per_frame; ++i) {
+      const double u = u_px(world_->noise_rng);
+      out.plants.push_back({u, v_px(world_->noise_rng), 40.0});
     }
   }
 

@@ -99,8 +99,9 @@ class IbvsController final : public Controller {
   /// First-order low-pass over the ticks' stamps (a tick with no time step keeps the value).
   double smoothed(double omega_radps, double stamp_s) {
     if (omega_time_constant_s_ <= 0.0) return omega_radps;
-    if (has_previous_) {
-      const double dt_s = std::max(0.0, stamp_s - previous_stamp_s_);
+    // A clock that went back is a new run: start afresh.
+    if (has_previous_ && stamp_s >= previous_stamp_s_) {
+      const double dt_s = stamp_s - previous_stamp_s_;
       const double alpha = dt_s / (omega_time_constant_s_ + dt_s);
       omega_radps = filtered_omega_radps_ + alpha * (omega_radps - filtered_omega_radps_);
     }

@@ -1,5 +1,6 @@
 // run_field() on the kinematic field: each stop reason, the counters, the observers, the stop
 // token and the final zero command.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
@@ -261,4 +262,75 @@ TEST_CASE("run loop: a robot that cannot describe itself is a plugin error", "[r
 TEST_CASE("run loop: a scenario without plugins is a configuration error", "[run_loop]") {
   Scenario sc;
   CHECK_THROWS_AS(run_field(sc, {}, RunControl{}), ConfigError);
+}
+
+namespace {
+/// How far the path went beyond the rows' bounding box (metres).
+double furthest_outside_m(const KinematicWorld& world, const RunRecord& record) {
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  for (const GroundTruthRow& row : world.truth.rows)
+    for (size_t i = 0; i < row.x_m.size(); ++i) {
+      x0 = std::min(x0, row.x_m[i]);
+      x1 = std::max(x1, row.x_m[i]);
+      y0 = std::min(y0, row.y_m[i]);
+      y1 = std::max(y1, row.y_m[i]);
+    }
+  double worst = 0.0;
+  for (const TrajectorySample& s : record.samples)
+    worst = std::max(worst, std::hypot(std::max({x0 - s.x_m, 0.0, s.x_m - x1}),
+                                       std::max({y0 - s.y_m, 0.0, s.y_m - y1})));
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("run loop: with no row after a shift the robot stops within headland_max_m",
+          "[run_loop][navigation]") {
+  // One row: after it the shifted window finds nothing. enter_max_distance_m alone would let
+  // the robot drive 50 m on; the headland bound stops it, as the field's end, with zero command.
+  auto world = KinematicWorld::rows(1, 4.0, 0.5);
+  Scenario sc = test::kinematic_scenario(world, ibvs());
+  sc.navigation.set("enter_max_distance_m", 50.0);
+  sc.navigation.set("headland_max_m", 2.5);
+  sc.run.set("max_sim_time_s", 200.0);
+  sc.run.set("field_margin_m", 20.0);
+  const RunResult r = run_field(sc, {}, RunControl{});
+  INFO(r.stop.message);
+  CHECK(r.stop.code == StopCode::kFieldDone);
+  CHECK(r.metrics.completed);
+  REQUIRE_FALSE(r.record.events.empty());
+  CHECK_THAT(r.record.events.back().detail, Catch::Contains("without a row"));
+  // The camera sees about a metre beyond the row's end; the robot stays close to it.
+  CHECK(furthest_outside_m(*world, r.record) < 2.5);
+  check_halted(*world);
+}
+
+TEST_CASE("run loop: strong sensor noise never makes the robot follow it out of the field",
+          "[run_loop][navigation]") {
+  // Noise blobs all over every frame (as strong image noise with exposure flicker gives the
+  // detector): without row evidence that must stand out from the soil between the rows, the
+  // window always held "crops", the row end was never found and the run ended "robot left
+  // the field".
+  auto world = KinematicWorld::rows(3, 4.0, 0.5);
+  world->noise_blobs_per_frame = 20;
+  Scenario sc = test::kinematic_scenario(world, ibvs());
+  sc.run.set("max_sim_time_s", 200.0);
+  {
+    // The failure as it was: any crop in the window counts as the row.
+    Scenario old = sc;
+    old.navigation.set("row_contrast_min", 0.0);
+    const RunResult before = run_field(old, {}, RunControl{});
+    CHECK(before.stop.code == StopCode::kLeftField);
+  }
+  world->noise_rng.seed(7);
+  const RunResult r = run_field(sc, {}, RunControl{});
+  std::string log;
+  for (const auto& e : r.record.events) log += format_event(e) + "\n";
+  INFO(log << r.stop.message);
+  CHECK(r.stop.code != StopCode::kLeftField);
+  CHECK(r.stop.code != StopCode::kTimeLimit);
+  CHECK(furthest_outside_m(*world, r.record) <= 5.0 + 1.0);  // headland_max_m + the view
+  check_halted(*world);
+  // With the noise well below the rows' density the field is still done row by row.
+  CHECK(r.metrics.rows_visited == 3);
+  CHECK(r.stop.code == StopCode::kFieldDone);
 }

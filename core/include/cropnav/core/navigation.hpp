@@ -48,6 +48,12 @@ struct NavigationConfig {
   int empty_frames_to_switch = 5;
   int frames_to_enter = 3;
   double enter_max_distance_m = 3.0;
+  // Travel since the window last held a row, after which the robot stops (safe stop, typed
+  // reason): it never drives further than this into the headland or the next field.
+  double headland_max_m = 5.0;
+  // Row evidence must look like a row: the window's crops per metre of width at least this many
+  // times those in the soil between the rows beside it. Noise is spread evenly; a row is not.
+  double row_contrast_min = 2.0;
   double next_row_side = 1.0;  // +1: next row on the robot's left (+y_R); -1: right
   int min_crops_for_fit = 2;
   double fit_inlier_m = 0.05;
@@ -80,6 +86,11 @@ struct NavigationConfig {
             "consecutive frames with crops in the shifted window to start a row");
     v.field("enter_max_distance_m", enter_max_distance_m, Unit{"m"}, Range{0.1, 100.0},
             "blind travel after a window shift before the field counts as done");
+    v.field("headland_max_m", headland_max_m, Unit{"m"}, Range{0.5, 100.0},
+            "travel without a row (since the window last held one) before a safe stop");
+    v.field("row_contrast_min", row_contrast_min, Unit{}, Range{0.0, 100.0},
+            "window crop density over the density between the rows needed to count as a row "
+            "(0: any crop counts)");
     v.choice("next_row_side", next_row_side, {{"left", 1.0}, {"right", -1.0}},
              "side of the next row, in the robot frame at the start");
     v.field("min_crops_for_fit", min_crops_for_fit, Unit{}, Range{2, 1000},
@@ -160,6 +171,9 @@ class Navigation {
   /// window stays fixed in R between frames with crops.
   void on_command(const VelocityCommand& command, double dt_s);
 
+  /// Travel (commanded, dead reckoning) since the window last held a row.
+  double distance_without_row_m() const { return distance_without_row_m_; }
+
   NavState state() const { return state_; }
   CameraId camera() const { return camera_; }
   const std::vector<NavigationEvent>& events() const { return events_; }
@@ -187,8 +201,11 @@ class Navigation {
     std::vector<GroundCrop> inside;
     std::vector<GroundCrop> outside;
     int plants = 0;
+    int between = 0;  // crops in the soil between this row and its neighbours
   };
   Selection select(CameraId camera, const Detections& detections) const;
+  /// Moves the window's crops to `outside` when they do not stand out from the soil beside.
+  void require_row_contrast(Selection& selection) const;
   bool fit_and_track(CameraId camera, const Selection& selection, NavigationOutput& out);
   bool window_feature(CameraId camera, NavigationOutput& out) const;
   void observe_neighbours(const Selection& selection);
@@ -210,6 +227,7 @@ class Navigation {
   int enter_frames_ = 0;
   double blind_distance_m_ = 0.0;
   double follow_distance_m_ = 0.0;  // travelled in the current follow_row segment
+  double distance_without_row_m_ = 0.0;
   int rows_followed_ = 0;
   bool finished_field_ = false;
   DoneCause done_cause_ = DoneCause::kNotDone;
