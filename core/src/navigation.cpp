@@ -95,18 +95,24 @@ Navigation::Selection Navigation::select(CameraId camera, const Detections& dete
       sel.inside.push_back(crop);
     } else {
       sel.outside.push_back(crop);
-      if (lateral_m < config_.row_spacing_m - 0.5 * config_.window_width_m) ++sel.between;
+      if (lateral_m < between_outer_m()) ++sel.between;
     }
   }
   require_row_contrast(sel);
   return sel;
 }
 
+double Navigation::between_outer_m() const {
+  // Half a window beyond its edge, but short of the neighbour's crops: rows are rarely exactly
+  // row_spacing_m apart.
+  return std::min(config_.window_width_m, 0.75 * config_.row_spacing_m);
+}
+
 void Navigation::require_row_contrast(Selection& sel) const {
   if (config_.row_contrast_min <= 0.0 || sel.inside.empty()) return;
-  // Soil on both sides, from the window's edge to where the neighbour's window would begin.
+  // Soil on both sides, from the window's edge outwards by up to half a window width.
   const double between_width_m =
-      2.0 * std::max(0.0, config_.row_spacing_m - config_.window_width_m);
+      2.0 * std::max(0.0, between_outer_m() - 0.5 * config_.window_width_m);
   if (between_width_m <= 0.0) return;
   const double inside_density = sel.inside.size() / config_.window_width_m;
   const double between_density = sel.between / between_width_m;

@@ -155,7 +155,7 @@ TEST_CASE("evaluator: metrics.json has exactly the schema's keys, in its order",
   m.ticks_without_control = 7;
   const std::string json = metrics_to_json(m);
   std::vector<std::string> keys;
-  const std::regex key_re("\"([a-z_]+)\": ");
+  const std::regex key_re("\"([a-z0-9_]+)\": ");
   for (auto it = std::sregex_iterator(json.begin(), json.end(), key_re);
        it != std::sregex_iterator(); ++it)
     keys.push_back((*it)[1]);

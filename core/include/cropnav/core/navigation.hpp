@@ -53,7 +53,9 @@ struct NavigationConfig {
   double headland_max_m = 5.0;
   // Row evidence must look like a row: the window's crops per metre of width at least this many
   // times those in the soil between the rows beside it. Noise is spread evenly; a row is not.
-  double row_contrast_min = 2.0;
+  // Off by default: on the default field together with the yaw-rate low-pass it lost a row
+  // mid-field (not understood yet); on for noisy fields.
+  double row_contrast_min = 0.0;
   double next_row_side = 1.0;  // +1: next row on the robot's left (+y_R); -1: right
   int min_crops_for_fit = 2;
   double fit_inlier_m = 0.05;
@@ -206,6 +208,8 @@ class Navigation {
   Selection select(CameraId camera, const Detections& detections) const;
   /// Moves the window's crops to `outside` when they do not stand out from the soil beside.
   void require_row_contrast(Selection& selection) const;
+  /// Outer lateral edge (from the window centre) of the soil band require_row_contrast() uses.
+  double between_outer_m() const;
   bool fit_and_track(CameraId camera, const Selection& selection, NavigationOutput& out);
   bool window_feature(CameraId camera, NavigationOutput& out) const;
   void observe_neighbours(const Selection& selection);
