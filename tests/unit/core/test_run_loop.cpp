@@ -332,6 +332,7 @@ TEST_CASE("run loop: strong sensor noise never makes the robot follow it out of 
   // reached: the row is lost in the second row).
   CHECK((r.stop.code == StopCode::kFieldDone || r.stop.code == StopCode::kNoFurtherRow ||
          r.stop.code == StopCode::kRowLost));
-  CHECK(world->commands_received > 0);
-  check_halted(*world);
+  CHECK(world->command.v_mps == 0.0);
+  CHECK(world->command.omega_radps == 0.0);
+  CHECK(world->stops == 2);  // once per run
 }
