@@ -13,7 +13,8 @@ namespace {
 const std::string kGood = std::string(CROPNAV_CORE_TEST_DIR) + "/scenarios/good.yaml";
 }  // namespace
 
-TEST_CASE("--set overrides split into the backend's and the scenario's", "[backend_swap]") {
+TEST_CASE("backend swap: --set overrides split into the backend's and the scenario's",
+          "[backend_swap]") {
   const SplitOverrides split = split_backend_overrides({{"backend.params.a", "1"},
                                                         {"world.rows", "3"},
                                                         {"navigation.row_spacing_m", "0.5"},

@@ -34,8 +34,9 @@ void write(const fs::path& file, const std::string& text) {
 
 struct Checked {
   cropnav::test::ProcessResult result;
-  double seconds = 0.0;
-  double max_rss_mb = 0.0;  // of the command and what it ran
+  double seconds = 0.0;      // wall clock: a guard against hangs
+  double cpu_seconds = 0.0;  // user + system: what the loader costs, whatever else runs
+  double max_rss_mb = 0.0;   // of the command and what it ran
 };
 
 // `cropnav check SCENARIO` through /bin/sh, reaped with wait4() for its own peak memory.
@@ -69,6 +70,8 @@ Checked check(const fs::path& scenario) {
   checked.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   checked.result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   checked.max_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  auto to_s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + t.tv_usec * 1e-6; };
+  checked.cpu_seconds = to_s(usage.ru_utime) + to_s(usage.ru_stime);
   return checked;
 }
 
@@ -79,7 +82,10 @@ void require_refused(const Checked& checked, const std::string& located, const s
   CHECK_THAT(checked.result.output, Catch::Contains(text));
   CHECK(std::count(checked.result.output.begin(), checked.result.output.end(), '\n') == 1);
   CHECK(checked.result.output.size() < 2000);
-  CHECK(checked.seconds < 1.0);
+  // CPU time, not wall time: CTest runs tests in parallel on two cores. The cases this guards
+  // took 4 s (quadratic keys) to a hang before the loader was bounded.
+  CHECK(checked.cpu_seconds < 1.0);
+  CHECK(checked.seconds < 10.0);
   CHECK(checked.max_rss_mb < 200.0);
 }
 
