@@ -28,8 +28,8 @@ void format_run_summary(const RunMetrics& metrics, bool has_truth, std::ostream&
   size_t label_width = 0;
   for (const MetricSpec* spec : shown)
     label_width = std::max(label_width, std::strlen(spec->label));
-  out << "cropnav " << command << ": " << (metrics.completed ? "COMPLETED" : "NOT COMPLETED") << " ("
-      << metrics.stop_reason << ")\n";
+  out << "cropnav " << command << ": " << (metrics.completed ? "COMPLETED" : "NOT COMPLETED")
+      << " (" << metrics.stop_reason << ")\n";
   for (const MetricSpec* spec : shown) {
     out << "  " << std::left << std::setw(static_cast<int>(label_width)) << spec->label
         << std::right << std::setw(12) << format_metric_value(*spec, spec->value_text(metrics));
