@@ -5,6 +5,8 @@
 
 #include <algorithm>
 
+#include "param_yaml.hpp"
+
 namespace cropnav {
 namespace {
 
@@ -12,35 +14,6 @@ constexpr const char* kParamsPrefix = "backend.params.";
 
 bool starts_with(const std::string& text, const std::string& prefix) {
   return text.rfind(prefix, 0) == 0;
-}
-
-// Emits values with dotted names as nested maps, strings quoted (as load_scenario writes them).
-void emit_params(YAML::Emitter& out, const ParamSpecs& specs, const ParamSet& values,
-                 const std::string& prefix) {
-  out << YAML::BeginMap;
-  std::vector<std::string> groups_done;
-  for (const ParamSpec& spec : specs) {
-    if (!prefix.empty() && !starts_with(spec.name, prefix + ".")) continue;
-    const std::string rest = prefix.empty() ? spec.name : spec.name.substr(prefix.size() + 1);
-    const auto dot = rest.find('.');
-    if (dot == std::string::npos) {
-      if (!values.has(spec.name)) continue;
-      const ParamValue& value = values.values().at(spec.name);
-      out << YAML::Key << rest << YAML::Value;
-      if (std::holds_alternative<std::string>(value)) {
-        out << YAML::DoubleQuoted << std::get<std::string>(value);
-      } else {
-        out << to_string(value);
-      }
-      continue;
-    }
-    const std::string group = rest.substr(0, dot);
-    if (std::find(groups_done.begin(), groups_done.end(), group) != groups_done.end()) continue;
-    groups_done.push_back(group);
-    out << YAML::Key << group << YAML::Value;
-    emit_params(out, specs, values, prefix.empty() ? group : prefix + "." + group);
-  }
-  out << YAML::EndMap;
 }
 
 // The effective configuration with `backend` replaced and, unless keep_world, `world` emptied.

@@ -21,6 +21,7 @@
 
 #include "cropnav/core/host.hpp"
 #include "cropnav/core/source_location.hpp"
+#include "param_yaml.hpp"
 
 namespace cropnav {
 namespace {
@@ -604,35 +605,6 @@ ParamSpecs specs_checked(const Plugin& plugin, const RawPluginSection& raw,
   }
 }
 
-// Emits values with dotted names as nested maps, in declaration order.
-void emit_params(YAML::Emitter& out, const ParamSpecs& specs, const ParamSet& values,
-                 const std::string& prefix) {
-  out << YAML::BeginMap;
-  std::vector<std::string> groups_done;
-  for (const auto& spec : specs) {
-    if (!prefix.empty() && spec.name.rfind(prefix + ".", 0) != 0) continue;
-    const std::string rest = prefix.empty() ? spec.name : spec.name.substr(prefix.size() + 1);
-    const auto dot = rest.find('.');
-    if (dot == std::string::npos) {
-      if (!values.has(spec.name)) continue;
-      const ParamValue& value = values.values().at(spec.name);
-      out << YAML::Key << rest << YAML::Value;
-      if (std::holds_alternative<std::string>(value)) {
-        out << YAML::DoubleQuoted << std::get<std::string>(value);
-      } else {
-        out << to_string(value);
-      }
-      continue;
-    }
-    const std::string group = rest.substr(0, dot);
-    if (std::find(groups_done.begin(), groups_done.end(), group) != groups_done.end()) continue;
-    groups_done.push_back(group);
-    out << YAML::Key << group << YAML::Value;
-    emit_params(out, specs, values, prefix.empty() ? group : prefix + "." + group);
-  }
-  out << YAML::EndMap;
-}
-
 void emit_plugin_section(YAML::Emitter& out, const std::string& name, const PluginSection& section,
                          const ParamSpecs& specs) {
   out << YAML::Key << name << YAML::Value << YAML::BeginMap;
@@ -757,6 +729,34 @@ ParamSet params_from_overrides(const ParamSpecs& specs, const std::vector<Overri
   root.loc = Location{context, 0, 0};
   for (const auto& override_value : overrides) apply_override(root, override_value);
   return validate_params(specs, &root, "");
+}
+
+void emit_params(YAML::Emitter& out, const ParamSpecs& specs, const ParamSet& values,
+                 const std::string& prefix) {
+  out << YAML::BeginMap;
+  std::vector<std::string> groups_done;
+  for (const auto& spec : specs) {
+    if (!prefix.empty() && spec.name.rfind(prefix + ".", 0) != 0) continue;
+    const std::string rest = prefix.empty() ? spec.name : spec.name.substr(prefix.size() + 1);
+    const auto dot = rest.find('.');
+    if (dot == std::string::npos) {
+      if (!values.has(spec.name)) continue;
+      const ParamValue& value = values.values().at(spec.name);
+      out << YAML::Key << rest << YAML::Value;
+      if (std::holds_alternative<std::string>(value)) {
+        out << YAML::DoubleQuoted << std::get<std::string>(value);
+      } else {
+        out << to_string(value);
+      }
+      continue;
+    }
+    const std::string group = rest.substr(0, dot);
+    if (std::find(groups_done.begin(), groups_done.end(), group) != groups_done.end()) continue;
+    groups_done.push_back(group);
+    out << YAML::Key << group << YAML::Value;
+    emit_params(out, specs, values, prefix.empty() ? group : prefix + "." + group);
+  }
+  out << YAML::EndMap;
 }
 
 }  // namespace cropnav
