@@ -197,9 +197,11 @@ struct SlurmCli {
 /// `--slurm` submits the runs that are missing or failed, each running its effective scenario
 /// (written to DIR/scenarios/); `--status` reports every run's state and, once all have
 /// ended, writes the same tables and plots as a local sweep.
-int slurm_sweep(const tools::SweepSpec& spec, const std::string& sweep_file,
-                const fs::path& out_dir, const SlurmCli& cli) {
-  const std::vector<tools::SweepRun> runs = tools::expand_sweep(spec, out_dir);
+/// The Slurm view of each run; with `write_scenarios`, each run's effective scenario is written
+/// to DIR/scenarios/ (rewritten only when it changed, so a resubmission keeps the files).
+std::vector<tools::SlurmRun> slurm_runs_of(const tools::SweepSpec& spec,
+                                           const std::vector<tools::SweepRun>& runs,
+                                           const fs::path& out_dir, bool write_scenarios) {
   const fs::path scenario_dir = out_dir / "scenarios";
   fs::create_directories(scenario_dir);
   std::vector<tools::SlurmRun> slurm_runs;
@@ -208,7 +210,7 @@ int slurm_sweep(const tools::SweepSpec& spec, const std::string& sweep_file,
     tools::SlurmRun slurm_run;
     slurm_run.dir = run.dir.string();
     slurm_run.scenario_file = (scenario_dir / (run.dir.filename().string() + ".yaml")).string();
-    if (cli.submit) {
+    if (write_scenarios) {
       if (!host) host = std::make_unique<PluginHost>();
       std::vector<Override> overrides;
       for (const auto& [key, value] : spec.fixed) overrides.push_back(Override{key, value});
@@ -223,6 +225,42 @@ int slurm_sweep(const tools::SweepSpec& spec, const std::string& sweep_file,
     }
     slurm_runs.push_back(slurm_run);
   }
+  return slurm_runs;
+}
+
+/// Submits `to_submit` as one job array; prints what was submitted and how to follow it.
+int submit_slurm(const tools::SweepSpec& spec, const std::string& sweep_file,
+                 const fs::path& out_dir, const SlurmCli& cli,
+                 const std::vector<tools::SlurmRun>& to_submit, size_t run_count) {
+  tools::SlurmOptions options;
+  options.cropnav_exe = boost::dll::program_location().string();
+  options.job_name = "cropnav-" + spec.name();
+  options.partition = cli.partition;
+  options.max_parallel = cli.max_parallel;
+  options.cpus_per_run = cli.cpus_per_run;
+  options.run_time_limit_s = spec.run_time_limit_s;
+  options.sbatch_args = cli.sbatch_args;
+  tools::SlurmSubmission submission;
+  try {
+    submission = tools::submit_slurm_runs(out_dir.string(), to_submit, options);
+  } catch (const tools::SlurmError& e) {
+    std::cerr << "cropnav sweep: " << e.what() << "\n";
+    return kExitRuntime;
+  }
+  for (const auto& w : submission.warnings) std::cerr << "cropnav sweep: warning: " << w << "\n";
+  std::string jobs;
+  for (const auto& id : submission.job_ids) jobs += (jobs.empty() ? "" : ", ") + id;
+  std::cerr << "sweep " << sweep_file << ": submitted " << to_submit.size() << " of " << run_count
+            << " runs as Slurm job array " << jobs << " (" << submission.script_file
+            << "); follow with: cropnav sweep " << sweep_file << " --out " << out_dir.string()
+            << " --status\n";
+  return kExitOk;
+}
+
+int slurm_sweep(const tools::SweepSpec& spec, const std::string& sweep_file,
+                const fs::path& out_dir, const SlurmCli& cli) {
+  const std::vector<tools::SweepRun> runs = tools::expand_sweep(spec, out_dir);
+  const std::vector<tools::SlurmRun> slurm_runs = slurm_runs_of(spec, runs, out_dir, cli.submit);
   const std::vector<tools::SlurmRunStatus> states =
       tools::slurm_run_status(out_dir.string(), slurm_runs);
   std::map<tools::SlurmRunState, int> count;
@@ -244,28 +282,7 @@ int slurm_sweep(const tools::SweepSpec& spec, const std::string& sweep_file,
       std::cerr << "sweep " << sweep_file << ": nothing to submit; " << counts.str() << "\n";
       return kExitOk;
     }
-    tools::SlurmOptions options;
-    options.cropnav_exe = boost::dll::program_location().string();
-    options.job_name = "cropnav-" + spec.name();
-    options.partition = cli.partition;
-    options.max_parallel = cli.max_parallel;
-    options.cpus_per_run = cli.cpus_per_run;
-    options.run_time_limit_s = spec.run_time_limit_s;
-    options.sbatch_args = cli.sbatch_args;
-    tools::SlurmSubmission submission;
-    try {
-      submission = tools::submit_slurm_runs(out_dir.string(), to_submit, options);
-    } catch (const tools::SlurmError& e) {
-      std::cerr << "cropnav sweep: " << e.what() << "\n";
-      return kExitRuntime;
-    }
-    for (const auto& w : submission.warnings) std::cerr << "cropnav sweep: warning: " << w << "\n";
-    std::string jobs;
-    for (const auto& id : submission.job_ids) jobs += (jobs.empty() ? "" : ", ") + id;
-    std::cerr << "sweep " << sweep_file << ": submitted " << to_submit.size() << " of "
-              << runs.size() << " runs as Slurm job array " << jobs << " ("
-              << submission.script_file << "); follow with: " << again << " --status\n";
-    return kExitOk;
+    return submit_slurm(spec, sweep_file, out_dir, cli, to_submit, runs.size());
   }
   std::cout << "sweep " << sweep_file << " on Slurm: " << counts.str() << "\n";
   for (size_t i = 0; i < runs.size(); ++i) {
