@@ -21,7 +21,9 @@ struct IbvsConfig {
   std::optional<double> tilt_deg;
   std::optional<double> height_m;
   std::optional<double> offset_m;
-  double omega_time_constant_s = 0.15;
+  // Off by default: 0.15 s halves the yaw-rate jerk of the default run but loses rows with
+  // `navigation.row_spacing: estimate` at 60/75/80 cm spacing (worlds/sweeps/row_spacing.yaml).
+  double omega_time_constant_s = 0.0;
 
   template <class V>
   void visit(V& v) {

@@ -214,7 +214,9 @@ TEST_CASE("ibvs low-passes a jittering yaw rate and forgets it on reset", "[cont
   ParamSet p = defaults_of(raw->parameters());
   p.set("omega_time_constant_s", 0.0);
   raw->configure(p);
-  smooth->configure(defaults_of(smooth->parameters()));
+  ParamSet smoothed = defaults_of(smooth->parameters());
+  smoothed.set("omega_time_constant_s", 0.15);
+  smooth->configure(smoothed);
   ControlInput in;
   in.camera_setup = husky_like_camera(false);
   in.feature.y = bottom_row_y(in.camera_setup.intrinsics);
