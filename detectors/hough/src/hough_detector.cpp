@@ -326,7 +326,13 @@ class HoughDetector final : public Detector {
       row.support = support;
       rows.push_back(row);
     }
-    // Strongest rows first when there are too many, then left to right by bottom crossing.
+    publish_rows(rows, v_bottom, width, height, out);
+  }
+
+  // Keeps the strongest max_rows rows, orders them left to right by their bottom crossing and
+  // marks the tracked one.
+  void publish_rows(std::vector<RowLine>& rows, double v_bottom, int width, int height,
+                    Detections& out) const {
     if (static_cast<int>(rows.size()) > p_.max_rows) {
       std::stable_sort(rows.begin(), rows.end(),
                        [](const RowLine& l, const RowLine& r) { return l.support > r.support; });
@@ -524,16 +530,7 @@ class HoughDetector final : public Detector {
       rows.push_back(row);
     }
     if (rows.empty()) return false;
-    if (static_cast<int>(rows.size()) > p_.max_rows) {
-      std::stable_sort(rows.begin(), rows.end(),
-                       [](const RowLine& l, const RowLine& r) { return l.support > r.support; });
-      rows.resize(static_cast<std::size_t>(p_.max_rows));
-    }
-    std::stable_sort(rows.begin(), rows.end(), [&](const RowLine& l, const RowLine& r) {
-      return bottom_u(l, v_bottom) < bottom_u(r, v_bottom);
-    });
-    out.rows = rows;
-    out.tracked_row = tracked_row(rows, width, height);
+    publish_rows(rows, v_bottom, width, height, out);
     return true;
   }
 
