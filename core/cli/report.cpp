@@ -1,5 +1,5 @@
-// `cropnav report DIR`: one self-contained report.html for a run folder or a sweep folder
-// (cropnav/tools/report.hpp).
+// `cropnav report DIR`: report.html for a run folder, or for a sweep folder with its plots and
+// a page per run (cropnav/tools/report.hpp); the folder opens offline.
 #include "cropnav/tools/report.hpp"
 
 #include <iostream>
@@ -24,14 +24,18 @@ int report_command(const std::vector<std::string>& args) {
     return exit_code;
   }
   return run_guarded("report", [&]() {
-    std::cout << tools::write_report(dir).string() << "\n";
+    std::vector<std::string> warnings;
+    const auto page = tools::write_report(dir, warnings);
+    for (const auto& warning : warnings)
+      std::cerr << "cropnav report: warning: " << warning << "\n";
+    std::cout << page.string() << "\n";
     return kExitOk;
   });
 }
 
 }  // namespace
 
-CROPNAV_COMMAND("report", "write a self-contained report.html for a run or a sweep folder",
+CROPNAV_COMMAND("report", "write report.html (and a page per run) for a run or a sweep folder",
                 report_command);
 
 }  // namespace cropnav::cli

@@ -74,24 +74,28 @@ TEST_CASE("sweep: a grid of real runs, two at a time, resumable, with tables and
   CHECK(again.output.find("(2 already done)") != std::string::npos);
   CHECK(slurp(out / "summary.csv") == summary);
 
-  // The report is one self-contained file: images inline, no external references.
+  // The report is one folder: images linked relative to it, nothing from outside.
   const auto report = cropnav_cmd("report " + out.string());
   INFO(report.output);
   REQUIRE(report.exit_code == 0);
   const std::string html = slurp(out / "report.html");
-  CHECK(html.find("data:image/png;base64,") != std::string::npos);
-  CHECK(html.find("run_0001") != std::string::npos);
-  CHECK(html.find("src=\"http") == std::string::npos);
+  CHECK(html.find("<img src=\"report_plots/visited_pct.png\"") != std::string::npos);
+  CHECK(fs::is_regular_file(out / "report_plots" / "visited_pct.png"));
+  CHECK(html.find("<a href=\"runs/run_0001/report.html\">run_0001</a>") != std::string::npos);
+  CHECK(fs::is_regular_file(out / "runs" / "run_0001" / "report.html"));
+  CHECK(html.find("http") == std::string::npos);
   // The paper comparison is this sweep file's own claim: the one setting in its range visited
   // every row.
   CHECK(html.find("a test: every row at 0.45-0.5 m/s") != std::string::npos);
-  CHECK(html.find("<td>1</td><td>100.0</td><td>100.0</td>") != std::string::npos);
+  CHECK(html.find("<td>1</td><td>100.0 %</td><td>100.0 %</td>") != std::string::npos);
   CHECK(html.find("Fig. 7") == std::string::npos);
   const auto run_report = cropnav_cmd("report " + (out / "runs" / "run_0000").string());
   CHECK(run_report.exit_code == 0);
   const std::string run_html = slurp(out / "runs" / "run_0000" / "report.html");
-  CHECK(run_html.find("0.65 – 0.87") != std::string::npos);  // the paper's numbers beside ours
-  CHECK(run_html.find("Effective configuration") != std::string::npos);
+  CHECK(run_html.find("Table II") == std::string::npos);  // no claim the run did not declare
+  CHECK(run_html.find(" cm</td>") != std::string::npos);
+  CHECK(run_html.find("<img src=\"trajectory.png\"") != std::string::npos);
+  CHECK(run_html.find("<a href=\"config.yaml\">config.yaml</a>") != std::string::npos);
 }
 
 TEST_CASE("sweep: a run over its time limit is killed, recorded as failed, the sweep goes on",
@@ -110,7 +114,7 @@ TEST_CASE("sweep: a run over its time limit is killed, recorded as failed, the s
   CHECK(slurp(out / "runs" / "run_0000" / "log.txt").find("run time limit") != std::string::npos);
   // No claim declared: the report compares with no paper.
   REQUIRE(cropnav_cmd("report " + out.string()).exit_code == 0);
-  CHECK(slurp(out / "report.html").find("<h2>Paper</h2>") == std::string::npos);
+  CHECK(slurp(out / "report.html").find("The paper's claim") == std::string::npos);
 }
 
 TEST_CASE("sweep and report refuse bad input with exit 2 and say where", "[integration][sweep]") {

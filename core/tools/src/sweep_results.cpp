@@ -10,6 +10,7 @@
 #include "cropnav/tools/files.hpp"
 #include "cropnav/tools/flat_json.hpp"
 #include "cropnav/tools/gnuplot.hpp"
+#include "cropnav/tools/report.hpp"
 #include "cropnav/tools/sweep.hpp"
 
 namespace fs = std::filesystem;
@@ -232,6 +233,25 @@ std::string sweep_plot_script(const SweepSpec& spec, const std::vector<SweepGrou
   return gp.str();
 }
 
+std::string leading_comment(const std::string& file_text) {
+  std::istringstream in(file_text);
+  std::string line, text;
+  while (std::getline(in, line)) {
+    const size_t start = line.find_first_not_of(" \t\r");
+    if (start == std::string::npos) {
+      if (text.empty()) continue;  // blank lines before the comment
+      break;
+    }
+    if (line[start] != '#') break;
+    size_t body = line.find_first_not_of("# \t", start);
+    if (body == std::string::npos) continue;
+    size_t end = line.find_last_not_of(" \t\r");
+    if (!text.empty()) text += ' ';
+    text += line.substr(body, end + 1 - body);
+  }
+  return text;
+}
+
 std::string sweep_info_json(const SweepSpec& spec) {
   const int x_axis = spec.x_axis();
   std::string series;
@@ -242,6 +262,7 @@ std::string sweep_info_json(const SweepSpec& spec) {
   }
   std::vector<std::pair<std::string, std::string>> fields = {
       {"name", json_quote(spec.name())},
+      {"description", json_quote(spec.description)},
       {"file", json_quote(spec.file.string())},
       {"x_axis", json_quote(x_axis < 0 ? "" : spec.axes[x_axis].keys[0])},
       {"x_label", json_quote(spec.x_label)},
@@ -279,6 +300,12 @@ void write_sweep_outputs(const SweepSpec& spec, const std::vector<SweepRun>& run
       warnings.push_back(error);
       if (!gnuplot_available()) break;  // one warning is enough
     }
+  }
+  // The report is for people: when it cannot be made the tables above still stand.
+  try {
+    write_report(out_dir, warnings);
+  } catch (const std::exception& e) {
+    warnings.push_back(std::string("report not written: ") + e.what());
   }
 }
 

@@ -259,6 +259,7 @@ SweepSpec load_sweep(const fs::path& path) {
   }
   if (root["grid"]) read_grid(r, root["grid"], spec);
   if (root["x_label"]) spec.x_label = r.text(root["x_label"], "x_label");
+  spec.description = leading_comment(read_text_file(path).value_or(""));
   if (root["paper"]) {
     spec.paper = read_paper(r, root["paper"]);
     if (spec.paper->has_range && spec.x_axis() < 0) {

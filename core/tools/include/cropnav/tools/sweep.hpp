@@ -46,6 +46,9 @@ struct SweepSpec {
   std::vector<SweepAxis> axes;
   std::string x_label;
   std::optional<PaperClaim> paper;
+  // The comment block at the top of the sweep file, '#' and line breaks removed: what the
+  // sweep is for, shown under its name in the report.
+  std::string description;
 
   std::string name() const { return file.stem().string(); }
   /// The axis the plots use as x: the first one with several values, all numbers; -1: none.
@@ -134,8 +137,12 @@ std::string series_name(const std::vector<std::string>& keys,
 std::string sweep_plot_script(const SweepSpec& spec, const std::vector<SweepGroup>& groups,
                               const MetricSpec& metric, const std::filesystem::path& png);
 
-/// sweep.json: name, file, x_axis (its first key or ""), x_label, series_axes (first keys of
-/// the other axes, comma-separated) and paper_source, paper_claim, paper_range_low/high,
+/// The text of the `#` comment lines that open a sweep file (blank lines before them allowed),
+/// joined by single spaces; "" when the file starts with something else.
+std::string leading_comment(const std::string& file_text);
+
+/// sweep.json: name, description, file, x_axis (its first key or ""), x_label, series_axes (first
+/// keys of the other axes, comma-separated) and paper_source, paper_claim, paper_range_low/high,
 /// paper_metric, paper_value when the file declares them.
 std::string sweep_info_json(const SweepSpec& spec);
 
