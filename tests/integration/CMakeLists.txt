@@ -18,3 +18,6 @@ endif()
 
 # --- sweeps on Slurm (issue 15): a real one-node cluster started by a CTest fixture ----------
 add_subdirectory(slurm)
+
+# --- sweep report (issue 15): rendered by a real headless chromium -------------------------
+add_subdirectory(report)

@@ -26,19 +26,20 @@ const char* kPlotFolder = "report_plots";
 // Plain, printable, no external fonts: tables scroll inside their own box on a narrow screen
 // and print whole.
 const char* kStyle =
-    "body{font-family:system-ui,'DejaVu Sans',sans-serif;max-width:1100px;margin:1.5em auto;"
+    "body{font-family:system-ui,'DejaVu Sans',sans-serif;max-width:1200px;margin:1.5em auto;"
     "padding:0 1em;color:#222;line-height:1.4}"
     "h1{margin-bottom:.2em}h2{margin-top:1.6em;border-bottom:1px solid #ddd}"
     ".lead{font-size:1.1em;max-width:60em}.meta{color:#555;font-size:.92em}"
     ".scroll{overflow-x:auto;max-width:100%;margin:1em 0;border:1px solid #e3e3e3}"
-    "table{border-collapse:collapse;font-size:.88em}"
+    "table{border-collapse:collapse;font-size:.84em}"
     "td,th{border:1px solid #d4d4d4;padding:3px 7px;text-align:right;white-space:nowrap}"
     "th{background:#eef1f7;white-space:normal;vertical-align:bottom;min-width:4em}"
     "td.l,th.l{text-align:left}tr:nth-child(even) td{background:#fafafa}"
     "pre{background:#f6f6f6;padding:.8em;overflow:auto;max-height:28em;font-size:.85em}"
     "img{max-width:100%;height:auto;border:1px solid #eee}figure{margin:1em 0}"
-    "figcaption{color:#555;font-size:.9em}.frames{display:flex;flex-wrap:wrap;gap:8px}"
-    ".frames figure{flex:1 1 320px;margin:0}.bad{color:#b00}a{color:#1a4fa0}"
+    "figcaption{color:#555;font-size:.9em}.frames{display:grid;grid-template-columns:repeat(auto-"
+    "fill,minmax(300px,1fr));gap:8px}"
+    ".frames figure{margin:0}.bad{color:#b00}a{color:#1a4fa0}"
     "@media print{body{max-width:none}.scroll{overflow:visible;border:none}"
     "pre{max-height:none}a{color:inherit;text-decoration:none}figure{break-inside:avoid}}";
 
@@ -509,8 +510,8 @@ std::string settings_table(const Sweep& sweep) {
 }
 
 // The columns of the run table: enough to spot an odd run; the rest is on its page.
-const char* kRunColumns[] = {"completed",        "visited_pct", "mean_dist_cm", "std_dist_cm",
-                             "maneuver_space_m", "sim_time_s",  "wall_time_s"};
+const char* kRunColumns[] = {"completed",   "visited_pct",      "mean_dist_cm",
+                             "std_dist_cm", "maneuver_space_m", "wall_time_s"};
 
 std::string runs_table(const Sweep& sweep) {
   std::string html = "<div class=\"scroll\"><table><tr><th class=\"l\">run</th>" +
