@@ -11,6 +11,7 @@ add_library(cropnav_sim STATIC
   src/physics.cpp
   src/egl_context.cpp
   src/renderer.cpp
+  src/ground.cpp
   src/plant_mesh.cpp
   src/image_noise.cpp)
 target_include_directories(cropnav_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

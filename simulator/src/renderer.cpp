@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,6 +19,7 @@
 
 #include "cropnav/core/camera_model.hpp"
 #include "cropnav/simulator/rng.hpp"
+#include "ground.hpp"
 #include "plant_mesh.hpp"
 
 namespace cropnav::sim {
@@ -25,33 +27,107 @@ namespace cropnav::sim {
 namespace {
 
 constexpr double kChunkM = 1.0;  // side of a culling chunk
+// Side of the shadow map of a camera view and of the top view. llvmpipe's cost is per
+// fragment: the depth pass only rasterises the casters, the lookup is four bilinear taps.
+constexpr int kCameraShadowPx = 512;
+constexpr int kTopdownShadowPx = 2048;
+// Cast shadows are drawn on ground within this distance of the camera (xy), so a camera that
+// sees to the horizon does not spread the map over 30 m.
+constexpr double kShadowRangeM = 8.0;
 
-// Lighting per vertex (Gouraud): the software rasteriser's cost is per fragment, so the
-// fragment shader only passes the colour on.
-const char* kVertexShader = R"(#version 330 core
+// Lighting per vertex (Gouraud), split into the part the sun gives and the rest, so the
+// fragment shader only scales the sun's part by the shadow lookup: the software rasteriser's
+// cost is per fragment. Soil is lit from above only, thin leaves from either side. Soil
+// vertices carry the weight of the fine texture in their normal's length (1 + weight).
+const char* kVertexShader = R"(
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec3 a_color;
 uniform mat4 u_clip_from_local;  // applied to (world position - u_origin)
 uniform vec3 u_origin;
 uniform vec3 u_sun;
-uniform float u_ambient;
-uniform float u_gain;
-uniform int u_soil;
-out vec3 v_color;
+uniform vec3 u_ambient_rgb;  // light that is not direct sun (sky), exposure included
+uniform vec3 u_direct_rgb;   // direct sun (overcast: the sky's directional share)
+uniform int u_overcast;
+out vec3 v_ambient;
+out vec3 v_direct;
+#ifdef SHADOWS
+uniform mat4 u_shadow_from_local;
+out vec3 v_shadow;
+#endif
+#ifdef TEXTURE
+uniform vec2 u_uv_offset;
+uniform float u_uv_per_m;
+uniform float u_texture;
+out vec2 v_uv;
+out float v_texture;
+#endif
 void main() {
-  float d = dot(normalize(a_normal), u_sun);
-  // Soil is lit from above only; thin leaves from either side.
-  float diffuse = u_soil == 1 ? max(d, 0.0) : abs(d);
-  v_color = clamp(a_color * (u_ambient + (1.0 - u_ambient) * diffuse) * u_gain, 0.0, 1.0);
-  gl_Position = u_clip_from_local * vec4(a_pos - u_origin, 1.0);
+  float len = length(a_normal);
+  vec3 n = a_normal / len;
+  vec3 local = a_pos - u_origin;
+#ifdef SOIL
+  float d = max(dot(n, u_sun), 0.0);
+  float sky = 0.5 + 0.5 * n.z;
+#else
+  float d = abs(dot(n, u_sun));
+  float sky = 0.5 + 0.5 * abs(n.z);
+#endif
+  v_ambient = a_color * u_ambient_rgb;
+  v_direct = a_color * u_direct_rgb * (u_overcast == 1 ? sky : d);
+#ifdef SHADOWS
+  v_shadow = (u_shadow_from_local * vec4(local, 1.0)).xyz;
+#endif
+#ifdef TEXTURE
+  v_uv = local.xy * u_uv_per_m + u_uv_offset;
+  v_texture = u_texture * (len - 1.0);
+#endif
+  gl_Position = u_clip_from_local * vec4(local, 1.0);
 }
 )";
 
-const char* kFragmentShader = R"(#version 330 core
-in vec3 v_color;
+const char* kFragmentShader = R"(
+in vec3 v_ambient;
+in vec3 v_direct;
 out vec4 o_color;
-void main() { o_color = vec4(v_color, 1.0); }
+#ifdef SHADOWS
+uniform sampler2DShadow u_shadow_map;
+uniform float u_shadow_texel;
+in vec3 v_shadow;
+#endif
+#ifdef TEXTURE
+uniform sampler2D u_detail;
+in vec2 v_uv;
+in float v_texture;
+#endif
+void main() {
+  vec3 direct = v_direct;
+#ifdef SHADOWS
+  // Four bilinear depth comparisons 1.5 texels apart: a soft edge about three texels wide.
+  float t = 0.75 * u_shadow_texel;
+  float lit = texture(u_shadow_map, v_shadow + vec3(-t, -t, 0.0)) +
+              texture(u_shadow_map, v_shadow + vec3(t, -t, 0.0)) +
+              texture(u_shadow_map, v_shadow + vec3(-t, t, 0.0)) +
+              texture(u_shadow_map, v_shadow + vec3(t, t, 0.0));
+  direct *= 0.25 * lit;
+#endif
+  vec3 c = v_ambient + direct;
+#ifdef TEXTURE
+  c *= 1.0 + v_texture * (2.0 * texture(u_detail, v_uv).r - 1.0);
+#endif
+  o_color = vec4(c, 1.0);
+}
+)";
+
+// The shadow map's depth pass: positions only.
+const char* kDepthVertexShader = R"(
+layout(location = 0) in vec3 a_pos;
+uniform mat4 u_clip_from_local;
+uniform vec3 u_origin;
+void main() { gl_Position = u_clip_from_local * vec4(a_pos - u_origin, 1.0); }
+)";
+const char* kDepthFragmentShader = R"(
+void main() {}
 )";
 
 struct Chunk {
@@ -117,9 +193,11 @@ bool box_visible(const Mat4& M, const Aabb& b, const double origin[3]) {
   return true;
 }
 
-GLuint compile(GLenum type, const char* source) {
+GLuint compile(GLenum type, const std::string& defines, const char* source) {
+  const std::string text = "#version 330 core\n" + defines + source;
+  const char* c_text = text.c_str();
   const GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
+  glShaderSource(shader, 1, &c_text, nullptr);
   glCompileShader(shader);
   GLint ok = 0;
   glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
@@ -130,6 +208,45 @@ GLuint compile(GLenum type, const char* source) {
   }
   return shader;
 }
+
+GLuint link(const std::string& defines, const char* vertex_source, const char* fragment_source) {
+  const GLuint vs = compile(GL_VERTEX_SHADER, defines, vertex_source);
+  const GLuint fs = compile(GL_FRAGMENT_SHADER, defines, fragment_source);
+  const GLuint program = glCreateProgram();
+  glAttachShader(program, vs);
+  glAttachShader(program, fs);
+  glLinkProgram(program);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  GLint linked = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &linked);
+  if (!linked) throw std::runtime_error("sim renderer: shader program failed to link");
+  return program;
+}
+
+// A lit program (soil or plants) and where its uniforms are.
+struct LitProgram {
+  GLuint id = 0;
+  GLint clip = -1, origin = -1, sun = -1, ambient_rgb = -1, direct_rgb = -1, overcast = -1;
+  GLint shadow_from_local = -1, shadow_map = -1, shadow_texel = -1;
+  GLint uv_offset = -1, uv_per_m = -1, texture = -1, detail = -1;
+  void create(const std::string& defines) {
+    id = link(defines, kVertexShader, kFragmentShader);
+    clip = glGetUniformLocation(id, "u_clip_from_local");
+    origin = glGetUniformLocation(id, "u_origin");
+    sun = glGetUniformLocation(id, "u_sun");
+    ambient_rgb = glGetUniformLocation(id, "u_ambient_rgb");
+    direct_rgb = glGetUniformLocation(id, "u_direct_rgb");
+    overcast = glGetUniformLocation(id, "u_overcast");
+    shadow_from_local = glGetUniformLocation(id, "u_shadow_from_local");
+    shadow_map = glGetUniformLocation(id, "u_shadow_map");
+    shadow_texel = glGetUniformLocation(id, "u_shadow_texel");
+    uv_offset = glGetUniformLocation(id, "u_uv_offset");
+    uv_per_m = glGetUniformLocation(id, "u_uv_per_m");
+    texture = glGetUniformLocation(id, "u_texture");
+    detail = glGetUniformLocation(id, "u_detail");
+  }
+};
 
 void set_vertex_layout() {
   glEnableVertexAttribArray(0);
@@ -143,17 +260,30 @@ void set_vertex_layout() {
                         reinterpret_cast<void*>(offsetof(Vertex, color)));
 }
 
-void soil_color(double x, double y, int i, int j, float c[3]) {
-  // Large-scale variation of soil moisture and tint plus per-vertex grain (clods), both fixed
-  // to the ground; baked into the vertices so it costs nothing per pixel.
-  const double v = 0.5 + 0.25 * std::sin(0.9 * x + 1.7 * std::sin(0.35 * y)) *
-                             std::cos(0.7 * y + 0.8 * std::sin(0.5 * x));
-  const std::uint64_t h =
-      mix64((static_cast<std::uint64_t>(i) << 32) ^ static_cast<std::uint64_t>(j));
-  const double grain = 0.88 + 0.24 * static_cast<double>(h >> 11) * 0x1.0p-53;
-  c[0] = static_cast<float>((0.42 + 0.10 * v) * grain);
-  c[1] = static_cast<float>((0.31 + 0.07 * v) * grain);
-  c[2] = static_cast<float>((0.22 + 0.04 * v) * grain);
+void to_column_major(const Mat4& M, float m[16]) {
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m[c * 4 + r] = static_cast<float>(M[r * 4 + c]);
+}
+
+// The 12 triangles of a box with half sides (hx, hy, hz) centred at (cx, cy, cz) in the frame
+// T (row-major 4x4, to world).
+void append_box(std::vector<Vertex>& out, const double T[16], double cx, double cy, double cz,
+                double hx, double hy, double hz, const float color[3]) {
+  double corners[8][3];
+  for (int c = 0; c < 8; ++c) {
+    const double local[3] = {cx + ((c & 1) ? hx : -hx), cy + ((c & 2) ? hy : -hy),
+                             cz + ((c & 4) ? hz : -hz)};
+    for (int r = 0; r < 3; ++r) {
+      corners[c][r] = T[r * 4 + 3];
+      for (int j = 0; j < 3; ++j) corners[c][r] += T[r * 4 + j] * local[j];
+    }
+  }
+  static const int faces[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                  {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+  for (const auto& f : faces) {
+    push_triangle(out, corners[f[0]], corners[f[1]], corners[f[2]], color);
+    push_triangle(out, corners[f[0]], corners[f[2]], corners[f[3]], color);
+  }
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -215,36 +345,109 @@ void rgba_to_rgb(const std::uint8_t* src, std::uint8_t* dst, std::size_t n) {
   rgba_to_rgb_portable(src, dst, n);
 }
 
+// Chunks whose geometry is built when they come into view and dropped when they have not been
+// drawn for a while (least recently used first), so memory stays bounded however large the
+// field: a chunk's vertices are the same whenever they are rebuilt (seeded per plant or cell).
+struct LazyChunks {
+  static constexpr std::size_t kMaxResident = 128;
+  std::vector<Chunk> chunks;
+  ChunkGrid grid;
+  std::vector<GLuint> vao, vbo;  // 0: not resident
+  std::vector<long> used;        // frame it was last drawn
+  std::vector<std::size_t> resident;
+  std::function<void(std::size_t, std::vector<Vertex>&)> build;
+
+  void finish_setup() {
+    vao.assign(chunks.size(), 0);
+    vbo.assign(chunks.size(), 0);
+    used.assign(chunks.size(), -1);
+  }
+  void make_resident(std::size_t k, std::vector<Vertex>& scratch) {
+    if (vbo[k] != 0) return;
+    scratch.clear();
+    build(k, scratch);
+    glGenVertexArrays(1, &vao[k]);
+    glBindVertexArray(vao[k]);
+    glGenBuffers(1, &vbo[k]);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo[k]);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(scratch.size() * sizeof(Vertex)),
+                 scratch.data(), GL_STATIC_DRAW);
+    set_vertex_layout();
+    resident.push_back(k);
+  }
+  void release(std::size_t k) {
+    glDeleteBuffers(1, &vbo[k]);
+    glDeleteVertexArrays(1, &vao[k]);
+    vbo[k] = vao[k] = 0;
+  }
+  // Drops the least recently drawn chunks beyond the limit (never one drawn this frame).
+  void evict(long frame) {
+    if (resident.size() <= kMaxResident) return;
+    std::sort(resident.begin(), resident.end(),
+              [&](std::size_t a, std::size_t b) { return used[a] > used[b]; });
+    while (resident.size() > kMaxResident && used[resident.back()] < frame) {
+      release(resident.back());
+      resident.pop_back();
+    }
+  }
+  void release_all() {
+    for (std::size_t k : resident) release(k);
+    resident.clear();
+  }
+};
+
+// Calls f(chunk) for the chunks of `grid` in the cells of `region` (all chunks when region is
+// null), in the order the chunks were built, so the draw order is the same either way.
+template <class F>
+void for_chunks(const std::vector<Chunk>& chunks, const ChunkGrid& grid, const double (*region)[2],
+                F&& f) {
+  if (region == nullptr) {
+    for (const Chunk& c : chunks) f(c);
+    return;
+  }
+  const CellRange r = cells_touching(grid, region[0], region[1]);
+  for (int j = r.j0; j <= r.j1; ++j) {
+    for (int i = r.i0; i <= r.i1; ++i) {
+      const int k = grid.chunk_at[static_cast<std::size_t>(j) * grid.nx + i];
+      if (k >= 0) f(chunks[static_cast<std::size_t>(k)]);
+    }
+  }
+}
+
 }  // namespace
 
 struct Renderer::Impl {
   const EglContext* context = nullptr;
   RenderOptions options;
-  GLuint program = 0;
-  GLint u_clip = -1, u_origin = -1, u_sun = -1, u_ambient = -1, u_gain = -1, u_soil = -1;
+  bool shadows = false;  // a sun to cast them and light.shadows
+  bool textured = false;
+  LitProgram soil_program, plant_program;
+  GLuint depth_program = 0;
+  GLint depth_clip = -1, depth_origin = -1;
   GLuint terrain_vao = 0, terrain_vbo = 0, terrain_ibo = 0;
-  // Plant geometry is built when a chunk comes into view and dropped when it has not been
-  // drawn for a while (least recently used first), so memory stays bounded however large the
-  // field: a chunk's vertices are the same whenever they are rebuilt (seeded per plant).
-  static constexpr std::size_t kMaxResidentPlantChunks = 128;
   FieldConfig field_config;
   std::vector<Plant> plants;
   std::vector<double> plant_ground_z;
   std::vector<std::vector<std::uint32_t>> plant_chunk_members;  // plant indices per chunk
-  std::vector<GLuint> plant_chunk_vao, plant_chunk_vbo;         // 0: not resident
-  std::vector<long> plant_chunk_used;                           // frame it was last drawn
-  std::vector<std::size_t> resident_plant_chunks;
+  LazyChunks plant_set, item_set;                               // plants and weeds; stones, straw
+  std::vector<std::pair<int, int>> item_chunk_cell;             // (cx, cy) per item chunk
+  std::unique_ptr<Terrain> terrain;                             // for the items' ground heights
   long frame_counter = 0;
   std::vector<Vertex> scratch;
   GLuint robot_vao = 0, robot_vbo = 0;
-  std::vector<Chunk> terrain_chunks, plant_chunks;
-  ChunkGrid terrain_grid, plant_grid;
+  std::vector<Chunk> terrain_chunks;
+  ChunkGrid terrain_grid;
   Aabb field_box;              // the whole terrain
-  double scene_z_hi = -1e300;  // top of everything drawn (terrain and plants)
+  double scene_z_hi = -1e300;  // top of everything drawn (terrain, plants, items)
+  double robot_z_hi = -1e300;  // top of the robot boxes of this frame
   Aabb overview_box;           // what the top view shows: rows, plants and headland plus 1 m
   GLuint fbo = 0, color_rb = 0, depth_rb = 0;
   int fbo_width = 0, fbo_height = 0;
+  GLuint shadow_fbo = 0, shadow_tex = 0, detail_tex = 0;
+  int shadow_px = 0;
   float sun[3] = {0, 0, 1};
+  float ambient_rgb[3] = {0, 0, 0}, direct_rgb[3] = {0, 0, 0};  // before exposure gain
+  float sky_rgb[3] = {0.62f, 0.74f, 0.86f};
   std::vector<std::uint8_t> rgba;  // readback buffer
 
   void ensure_framebuffer(int w, int h) {
@@ -269,88 +472,207 @@ struct Renderer::Impl {
     fbo_height = h;
   }
 
-  // Draws the visible chunks with clip = M * (p - origin) and reads the image back.
-  void make_resident(std::size_t k) {
-    if (plant_chunk_vbo[k] != 0) return;
-    scratch.clear();
-    Aabb box;
-    for (std::uint32_t i : plant_chunk_members[k]) {
-      append_plant(scratch, box, plants[i], plant_ground_z[i], field_config);
+  void ensure_shadow_map(int px) {
+    if (shadow_fbo != 0 && px == shadow_px) return;
+    if (shadow_fbo == 0) {
+      glGenFramebuffers(1, &shadow_fbo);
+      glGenTextures(1, &shadow_tex);
     }
-    glGenVertexArrays(1, &plant_chunk_vao[k]);
-    glBindVertexArray(plant_chunk_vao[k]);
-    glGenBuffers(1, &plant_chunk_vbo[k]);
-    glBindBuffer(GL_ARRAY_BUFFER, plant_chunk_vbo[k]);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(scratch.size() * sizeof(Vertex)),
-                 scratch.data(), GL_STATIC_DRAW);
-    set_vertex_layout();
-    resident_plant_chunks.push_back(k);
+    glBindTexture(GL_TEXTURE_2D, shadow_tex);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, px, px, 0, GL_DEPTH_COMPONENT,
+                 GL_UNSIGNED_INT, nullptr);
+    // Hardware comparison with bilinear filtering: each lookup is a 2x2 PCF.
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+    // Outside the map nothing casts a shadow.
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_BORDER);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_BORDER);
+    const float border[4] = {1.0f, 1.0f, 1.0f, 1.0f};
+    glTexParameterfv(GL_TEXTURE_2D, GL_TEXTURE_BORDER_COLOR, border);
+    glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, shadow_tex, 0);
+    glDrawBuffer(GL_NONE);
+    glReadBuffer(GL_NONE);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      throw std::runtime_error("sim renderer: shadow map " + std::to_string(px) + "x" +
+                               std::to_string(px) + " incomplete");
+    }
+    shadow_px = px;
   }
 
-  void release_plant_chunk(std::size_t k) {
-    glDeleteBuffers(1, &plant_chunk_vbo[k]);
-    glDeleteVertexArrays(1, &plant_chunk_vao[k]);
-    plant_chunk_vbo[k] = plant_chunk_vao[k] = 0;
-  }
-
-  // Drops the least recently drawn chunks beyond the limit (never one drawn this frame).
-  void evict_plant_chunks() {
-    if (resident_plant_chunks.size() <= kMaxResidentPlantChunks) return;
-    std::sort(
-        resident_plant_chunks.begin(), resident_plant_chunks.end(),
-        [&](std::size_t a, std::size_t b) { return plant_chunk_used[a] > plant_chunk_used[b]; });
-    while (resident_plant_chunks.size() > kMaxResidentPlantChunks &&
-           plant_chunk_used[resident_plant_chunks.back()] < frame_counter) {
-      release_plant_chunk(resident_plant_chunks.back());
-      resident_plant_chunks.pop_back();
+  // The sun's orthographic view of the ground box (lo, hi) (relative to origin) and of
+  // whatever stands between it and the sun; draws the casters (plants, weeds, ground items,
+  // the robot boxes) into the shadow map. Returns the map's lookup matrix: local position ->
+  // (s, t, depth) in [0, 1].
+  Mat4 shadow_pass(const double origin[3], const double recv_lo[3], const double recv_hi[3],
+                   const double (*region)[2], int px, GLsizei robot_vertices, RenderStats& stats) {
+    const double s[3] = {sun[0], sun[1], sun[2]};
+    double e1[3] = {1.0, 0.0, 0.0};
+    const double sxy = std::hypot(s[0], s[1]);
+    if (sxy > 1e-6) {
+      e1[0] = -s[1] / sxy;
+      e1[1] = s[0] / sxy;
     }
-  }
-
-  // Calls f(chunk) for the chunks of `grid` in the cells of `region` (all chunks when region is
-  // null), in the order the chunks were built, so the draw order is the same either way.
-  template <class F>
-  static void for_chunks(const std::vector<Chunk>& chunks, const ChunkGrid& grid,
-                         const double (*region)[2], F&& f) {
-    if (region == nullptr) {
-      for (const Chunk& c : chunks) f(c);
-      return;
-    }
-    const CellRange r = cells_touching(grid, region[0], region[1]);
-    for (int j = r.j0; j <= r.j1; ++j) {
-      for (int i = r.i0; i <= r.i1; ++i) {
-        const int k = grid.chunk_at[static_cast<std::size_t>(j) * grid.nx + i];
-        if (k >= 0) f(chunks[static_cast<std::size_t>(k)]);
+    const double e2[3] = {s[1] * e1[2] - s[2] * e1[1], s[2] * e1[0] - s[0] * e1[2],
+                          s[0] * e1[1] - s[1] * e1[0]};
+    auto light = [&](const double q[3], double out[3]) {
+      out[0] = e1[0] * q[0] + e1[1] * q[1] + e1[2] * q[2];
+      out[1] = e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2];
+      out[2] = -(s[0] * q[0] + s[1] * q[1] + s[2] * q[2]);  // grows away from the sun
+    };
+    // A caster as high as the tallest object shades ground this far away from the sun.
+    const double top_rel = std::max(scene_z_hi, robot_z_hi) - origin[2];
+    const double reach_m = sxy > 1e-6 ? (top_rel - recv_lo[2]) * sxy / s[2] : 0.0;
+    const double shift[2] = {sxy > 1e-6 ? s[0] / sxy * reach_m : 0.0,
+                             sxy > 1e-6 ? s[1] / sxy * reach_m : 0.0};
+    double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+    for (int c = 0; c < 16; ++c) {
+      const bool caster = c >= 8;
+      const double q[3] = {((c & 1) ? recv_hi[0] : recv_lo[0]) + (caster ? shift[0] : 0.0),
+                           ((c & 2) ? recv_hi[1] : recv_lo[1]) + (caster ? shift[1] : 0.0),
+                           caster ? top_rel : ((c & 4) ? recv_hi[2] : recv_lo[2])};
+      double l[3];
+      light(q, l);
+      for (int k = 0; k < 3; ++k) {
+        // The map's extent is the receivers'; its depth range also holds the casters.
+        if (k < 2 && caster) continue;
+        lo[k] = std::min(lo[k], l[k]);
+        hi[k] = std::max(hi[k], l[k]);
       }
     }
+    lo[2] -= 0.05;
+    hi[2] += 0.05;
+    Mat4 M{};
+    const double sa = 2.0 / std::max(1e-6, hi[0] - lo[0]), sb = 2.0 / std::max(1e-6, hi[1] - lo[1]);
+    const double sc = 2.0 / (hi[2] - lo[2]);
+    for (int k = 0; k < 3; ++k) {
+      M[0 * 4 + k] = sa * e1[k];
+      M[1 * 4 + k] = sb * e2[k];
+      M[2 * 4 + k] = -sc * s[k];
+    }
+    M[3] = -sa * 0.5 * (lo[0] + hi[0]);
+    M[7] = -sb * 0.5 * (lo[1] + hi[1]);
+    M[11] = -sc * 0.5 * (lo[2] + hi[2]);
+    M[15] = 1.0;
+
+    ensure_shadow_map(px);
+    glBindFramebuffer(GL_FRAMEBUFFER, shadow_fbo);
+    glViewport(0, 0, px, px);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glUseProgram(depth_program);
+    float m[16];
+    to_column_major(M, m);
+    glUniformMatrix4fv(depth_clip, 1, GL_FALSE, m);
+    glUniform3f(depth_origin, static_cast<float>(origin[0]), static_cast<float>(origin[1]),
+                static_cast<float>(origin[2]));
+    // Stored depths pushed away from the sun, so a lit leaf does not shade itself.
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(1.5f, 4.0f);
+    double caster_region[2][2];
+    const double(*casters)[2] = nullptr;
+    if (region != nullptr) {
+      for (int k = 0; k < 2; ++k) {
+        caster_region[0][k] = std::min(region[0][k], region[0][k] + shift[k]);
+        caster_region[1][k] = std::max(region[1][k], region[1][k] + shift[k]);
+      }
+      casters = caster_region;
+    }
+    for (LazyChunks* set : {&plant_set, &item_set}) {
+      for_chunks(set->chunks, set->grid, casters, [&](const Chunk& c) {
+        if (c.count == 0 || !box_visible(M, c.box, origin)) return;
+        const std::size_t k = static_cast<std::size_t>(&c - set->chunks.data());
+        set->make_resident(k, scratch);
+        set->used[k] = frame_counter;
+        glBindVertexArray(set->vao[k]);
+        glDrawArrays(GL_TRIANGLES, 0, c.count);
+        ++stats.shadow_chunks_drawn;
+      });
+    }
+    if (robot_vertices > 0) {
+      glBindVertexArray(robot_vao);
+      glDrawArrays(GL_TRIANGLES, 0, robot_vertices);
+    }
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    // [-1, 1] -> [0, 1], and a 2 mm depth bias against acne on curved leaves.
+    Mat4 B{};
+    B[0] = B[5] = B[10] = 0.5;
+    B[3] = B[7] = 0.5;
+    B[11] = 0.5 - 0.002 / (hi[2] - lo[2]);
+    B[15] = 1.0;
+    return multiply(B, M);
   }
 
+  void use_lit(const LitProgram& p, const float clip[16], const double origin[3], double gain,
+               const float* shadow_from_local) {
+    glUseProgram(p.id);
+    glUniformMatrix4fv(p.clip, 1, GL_FALSE, clip);
+    glUniform3f(p.origin, static_cast<float>(origin[0]), static_cast<float>(origin[1]),
+                static_cast<float>(origin[2]));
+    glUniform3fv(p.sun, 1, sun);
+    const float g = static_cast<float>(gain);
+    glUniform3f(p.ambient_rgb, ambient_rgb[0] * g, ambient_rgb[1] * g, ambient_rgb[2] * g);
+    glUniform3f(p.direct_rgb, direct_rgb[0] * g, direct_rgb[1] * g, direct_rgb[2] * g);
+    glUniform1i(p.overcast, options.light.sky == Sky::kOvercast ? 1 : 0);
+    if (shadow_from_local != nullptr && p.shadow_map >= 0) {
+      glUniformMatrix4fv(p.shadow_from_local, 1, GL_FALSE, shadow_from_local);
+      glUniform1i(p.shadow_map, 0);
+      glUniform1f(p.shadow_texel, 1.0f / static_cast<float>(shadow_px));
+    }
+    if (p.detail >= 0) {
+      const double per_m = 1.0 / options.soil.texture_tile_m;
+      // Texture coordinates relative to the origin keep their float precision far out.
+      glUniform2f(p.uv_offset,
+                  static_cast<float>(origin[0] * per_m - std::floor(origin[0] * per_m)),
+                  static_cast<float>(origin[1] * per_m - std::floor(origin[1] * per_m)));
+      glUniform1f(p.uv_per_m, static_cast<float>(per_m));
+      glUniform1f(p.texture, static_cast<float>(options.soil.texture));
+      glUniform1i(p.detail, 1);
+    }
+  }
+
+  // Draws the visible chunks with clip = M * (p - origin) and reads the image back.
   // region: the world xy box {lo, hi} that holds everything the view can see, or null.
-  void draw(const Mat4& M, const double origin[3], const double (*region)[2], double gain, int w,
+  // recv_lo/hi: the ground box that can be seen (relative to origin), for the shadow map.
+  void draw(const Mat4& M, const double origin[3], const double (*region)[2],
+            const double recv_lo[3], const double recv_hi[3], int shadow_map_px, double gain, int w,
             int h, Image& out, RenderStats& stats, bool draw_robot, GLsizei robot_vertices) {
     auto t0 = std::chrono::steady_clock::now();
+    stats = RenderStats{};
+    stats.chunks_total =
+        static_cast<int>(terrain_chunks.size() + plant_set.chunks.size() + item_set.chunks.size());
+    ++frame_counter;
+    float shadow_m[16];
+    const float* shadow_from_local = nullptr;
+    if (shadows) {
+      to_column_major(
+          shadow_pass(origin, recv_lo, recv_hi, region, shadow_map_px, robot_vertices, stats),
+          shadow_m);
+      shadow_from_local = shadow_m;
+      glActiveTexture(GL_TEXTURE0);
+      glBindTexture(GL_TEXTURE_2D, shadow_tex);
+      stats.shadow_s = seconds_since(t0);
+    }
+    if (textured) {
+      glActiveTexture(GL_TEXTURE1);
+      glBindTexture(GL_TEXTURE_2D, detail_tex);
+      glActiveTexture(GL_TEXTURE0);
+    }
     ensure_framebuffer(w, h);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glViewport(0, 0, w, h);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDisable(GL_CULL_FACE);
-    glClearColor(0.62f, 0.74f, 0.86f, 1.0f);  // sky
+    glClearColor(sky_rgb[0], sky_rgb[1], sky_rgb[2], 1.0f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glUseProgram(program);
     float m[16];
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c)
-        m[c * 4 + r] = static_cast<float>(M[r * 4 + c]);  // to column-major
-    glUniformMatrix4fv(u_clip, 1, GL_FALSE, m);
-    glUniform3f(u_origin, static_cast<float>(origin[0]), static_cast<float>(origin[1]),
-                static_cast<float>(origin[2]));
-    glUniform3fv(u_sun, 1, sun);
-    glUniform1f(u_ambient, static_cast<float>(options.light.ambient));
-    glUniform1f(u_gain, static_cast<float>(gain));
-    stats = RenderStats{};
-    stats.chunks_total = static_cast<int>(terrain_chunks.size() + plant_chunks.size());
+    to_column_major(M, m);
 
-    glUniform1i(u_soil, 1);
+    use_lit(soil_program, m, origin, gain, shadow_from_local);
     // Push the soil back a little so leaves lying on it win the depth test.
     glEnable(GL_POLYGON_OFFSET_FILL);
     glPolygonOffset(1.0f, 2.0f);
@@ -364,20 +686,21 @@ struct Renderer::Impl {
       stats.triangles_drawn += c.count / 3;
     });
     glDisable(GL_POLYGON_OFFSET_FILL);
-    glUniform1i(u_soil, 0);
-    ++frame_counter;
-    for_chunks(plant_chunks, plant_grid, region, [&](const Chunk& c) {
-      ++stats.chunks_tested;
-      if (c.count == 0 || !box_visible(M, c.box, origin)) return;
-      const std::size_t k = static_cast<std::size_t>(&c - plant_chunks.data());
-      make_resident(k);
-      plant_chunk_used[k] = frame_counter;
-      glBindVertexArray(plant_chunk_vao[k]);
-      glDrawArrays(GL_TRIANGLES, 0, c.count);
-      ++stats.chunks_drawn;
-      stats.triangles_drawn += c.count / 3;
-    });
-    evict_plant_chunks();
+    use_lit(plant_program, m, origin, gain, shadow_from_local);
+    for (LazyChunks* set : {&plant_set, &item_set}) {
+      for_chunks(set->chunks, set->grid, region, [&](const Chunk& c) {
+        ++stats.chunks_tested;
+        if (c.count == 0 || !box_visible(M, c.box, origin)) return;
+        const std::size_t k = static_cast<std::size_t>(&c - set->chunks.data());
+        set->make_resident(k, scratch);
+        set->used[k] = frame_counter;
+        glBindVertexArray(set->vao[k]);
+        glDrawArrays(GL_TRIANGLES, 0, c.count);
+        ++stats.chunks_drawn;
+        stats.triangles_drawn += c.count / 3;
+      });
+      set->evict(frame_counter);
+    }
     if (draw_robot && robot_vertices > 0) {
       glBindVertexArray(robot_vao);
       glDrawArrays(GL_TRIANGLES, 0, robot_vertices);
@@ -415,32 +738,54 @@ Renderer::Renderer(const EglContext& context, const Field& field, const Terrain&
   m.context = &context;
   m.options = options;
   context.make_current();
-  const double el = options.light.sun_elevation_deg * M_PI / 180.0;
-  const double az = options.light.sun_azimuth_deg * M_PI / 180.0;
+  const LightConfig& light = options.light;
+  const double el = light.sun_elevation_deg * M_PI / 180.0;
+  const double az = light.sun_azimuth_deg * M_PI / 180.0;
   m.sun[0] = static_cast<float>(std::cos(el) * std::cos(az));
   m.sun[1] = static_cast<float>(std::cos(el) * std::sin(az));
   m.sun[2] = static_cast<float>(std::sin(el));
+  // Light colours: the sun (or the overcast sky) at its colour temperature; under a clear sky
+  // the rest of the light comes from the blue sky (about 10000 K).
+  float tint[3], sky_tint[3];
+  light_color(light.color_temperature_k, tint);
+  light_color(10000.0, sky_tint);
+  const bool overcast = light.sky == Sky::kOvercast;
+  for (int k = 0; k < 3; ++k) {
+    const double i = light.intensity;
+    m.ambient_rgb[k] = static_cast<float>(light.ambient * i * (overcast ? tint[k] : sky_tint[k]));
+    m.direct_rgb[k] = static_cast<float>((1.0 - light.ambient) * i * tint[k]);
+  }
+  if (overcast) {
+    m.sky_rgb[0] = 0.78f;
+    m.sky_rgb[1] = 0.80f;
+    m.sky_rgb[2] = 0.83f;
+  }
+  m.shadows = light.shadows && !overcast;
+  m.textured = options.soil.texture > 0.0;
 
-  const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
-  const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
-  m.program = glCreateProgram();
-  glAttachShader(m.program, vs);
-  glAttachShader(m.program, fs);
-  glLinkProgram(m.program);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  GLint linked = 0;
-  glGetProgramiv(m.program, GL_LINK_STATUS, &linked);
-  if (!linked) throw std::runtime_error("sim renderer: shader program failed to link");
-  m.u_clip = glGetUniformLocation(m.program, "u_clip_from_local");
-  m.u_origin = glGetUniformLocation(m.program, "u_origin");
-  m.u_sun = glGetUniformLocation(m.program, "u_sun");
-  m.u_ambient = glGetUniformLocation(m.program, "u_ambient");
-  m.u_gain = glGetUniformLocation(m.program, "u_gain");
-  m.u_soil = glGetUniformLocation(m.program, "u_soil");
+  const std::string shadow_define = m.shadows ? "#define SHADOWS\n" : "";
+  m.soil_program.create("#define SOIL\n" + shadow_define + (m.textured ? "#define TEXTURE\n" : ""));
+  m.plant_program.create(shadow_define);
+  m.depth_program = link("", kDepthVertexShader, kDepthFragmentShader);
+  m.depth_clip = glGetUniformLocation(m.depth_program, "u_clip_from_local");
+  m.depth_origin = glGetUniformLocation(m.depth_program, "u_origin");
+  if (m.textured) {
+    const std::vector<std::uint8_t> texels = clod_texture(options.seed);
+    glGenTextures(1, &m.detail_tex);
+    glBindTexture(GL_TEXTURE_2D, m.detail_tex);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, kClodTexturePx, kClodTexturePx, 0, GL_RED,
+                 GL_UNSIGNED_BYTE, texels.data());
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+  }
 
   // Terrain: one vertex per grid point, indices grouped by chunk, triangulated like Bullet's
   // heightfield (diagonal from (i+1, j) to (i, j+1)).
+  const SoilPainter painter(options.soil, field, terrain, options.seed);
   std::vector<Vertex> vertices(static_cast<std::size_t>(terrain.nx) * terrain.ny);
   for (int j = 0; j < terrain.ny; ++j) {
     for (int i = 0; i < terrain.nx; ++i) {
@@ -451,7 +796,9 @@ Renderer::Renderer(const EglContext& context, const Field& field, const Terrain&
       v.pos[1] = static_cast<float>(y);
       v.pos[2] = terrain.at(i, j);
       terrain.normal_at(i, j, v.normal);
-      soil_color(x, y, i, j, v.color);
+      float texture_weight = 1.0f;
+      painter.paint(x, y, i, j, v.color, texture_weight);
+      for (float& n : v.normal) n *= 1.0f + texture_weight;
       m.field_box.add(x, y, terrain.at(i, j));
     }
   }
@@ -521,12 +868,21 @@ Renderer::Renderer(const EglContext& context, const Field& field, const Terrain&
     const int cy = std::clamp(static_cast<int>((p.y_m - terrain.y0_m) / kChunkM), 0, chunks_y - 1);
     buckets[static_cast<std::size_t>(cy) * chunks_x + cx].push_back(static_cast<std::uint32_t>(i));
   }
-  m.plant_grid.x0_m = terrain.x0_m;
-  m.plant_grid.y0_m = terrain.y0_m;
-  m.plant_grid.cell_m = kChunkM;
-  m.plant_grid.nx = chunks_x;
-  m.plant_grid.ny = chunks_y;
-  m.plant_grid.chunk_at.assign(buckets.size(), -1);
+  for (LazyChunks* set : {&m.plant_set, &m.item_set}) {
+    set->grid.x0_m = terrain.x0_m;
+    set->grid.y0_m = terrain.y0_m;
+    set->grid.cell_m = kChunkM;
+    set->grid.nx = chunks_x;
+    set->grid.ny = chunks_y;
+    set->grid.chunk_at.assign(buckets.size(), -1);
+  }
+  Impl* self = &m;
+  m.plant_set.build = [self](std::size_t k, std::vector<Vertex>& out) {
+    Aabb box;
+    for (std::uint32_t i : self->plant_chunk_members[k]) {
+      append_plant(out, box, self->plants[i], self->plant_ground_z[i], self->field_config);
+    }
+  };
   for (std::size_t b = 0; b < buckets.size(); ++b) {
     const auto& bucket = buckets[b];
     if (bucket.empty()) continue;
@@ -538,15 +894,41 @@ Renderer::Renderer(const EglContext& context, const Field& field, const Terrain&
     }
     chunk.count = static_cast<GLsizei>(m.scratch.size());
     m.plant_chunk_members.push_back(bucket);
-    m.plant_grid.chunk_at[b] = static_cast<int>(m.plant_chunks.size());
-    m.plant_grid.note_overhang(chunk.box, static_cast<int>(b % chunks_x),
-                               static_cast<int>(b / chunks_x));
+    m.plant_set.grid.chunk_at[b] = static_cast<int>(m.plant_set.chunks.size());
+    m.plant_set.grid.note_overhang(chunk.box, static_cast<int>(b % chunks_x),
+                                   static_cast<int>(b / chunks_x));
     m.scene_z_hi = std::max(m.scene_z_hi, chunk.box.hi[2]);
-    m.plant_chunks.push_back(chunk);
+    m.plant_set.chunks.push_back(chunk);
   }
-  m.plant_chunk_vao.assign(m.plant_chunks.size(), 0);
-  m.plant_chunk_vbo.assign(m.plant_chunks.size(), 0);
-  m.plant_chunk_used.assign(m.plant_chunks.size(), -1);
+  // Stones and straw, per 1 m cell of the same grid.
+  const SoilConfig& soil = options.soil;
+  if (soil.stone_density_per_m2 > 0.0 || soil.straw_density_per_m2 > 0.0) {
+    m.terrain = std::make_unique<Terrain>(terrain);
+    m.item_set.build = [self](std::size_t k, std::vector<Vertex>& out) {
+      Aabb box;
+      const auto [cx, cy] = self->item_chunk_cell[k];
+      append_ground_items(out, box, self->options.soil, *self->terrain, self->options.seed,
+                          self->item_set.grid.x0_m, self->item_set.grid.y0_m, kChunkM, cx, cy);
+    };
+    for (int cy = 0; cy < chunks_y; ++cy) {
+      for (int cx = 0; cx < chunks_x; ++cx) {
+        Chunk chunk;
+        m.scratch.clear();
+        append_ground_items(m.scratch, chunk.box, soil, terrain, options.seed, terrain.x0_m,
+                            terrain.y0_m, kChunkM, cx, cy);
+        if (m.scratch.empty()) continue;
+        chunk.count = static_cast<GLsizei>(m.scratch.size());
+        m.item_set.grid.chunk_at[static_cast<std::size_t>(cy) * chunks_x + cx] =
+            static_cast<int>(m.item_set.chunks.size());
+        m.item_set.grid.note_overhang(chunk.box, cx, cy);
+        m.scene_z_hi = std::max(m.scene_z_hi, chunk.box.hi[2]);
+        m.item_set.chunks.push_back(chunk);
+        m.item_chunk_cell.emplace_back(cx, cy);
+      }
+    }
+  }
+  m.plant_set.finish_setup();
+  m.item_set.finish_setup();
   m.scratch.clear();
   m.scratch.shrink_to_fit();
   glGenVertexArrays(1, &m.robot_vao);
@@ -566,8 +948,11 @@ Renderer::~Renderer() {
   } catch (...) {
     return;  // context gone: nothing to free
   }
-  glDeleteProgram(m.program);
-  for (std::size_t k : m.resident_plant_chunks) m.release_plant_chunk(k);
+  glDeleteProgram(m.soil_program.id);
+  glDeleteProgram(m.plant_program.id);
+  glDeleteProgram(m.depth_program);
+  m.plant_set.release_all();
+  m.item_set.release_all();
   const GLuint buffers[] = {m.terrain_vbo, m.terrain_ibo, m.robot_vbo};
   glDeleteBuffers(3, buffers);
   const GLuint arrays[] = {m.terrain_vao, m.robot_vao};
@@ -577,6 +962,11 @@ Renderer::~Renderer() {
     const GLuint rbs[] = {m.color_rb, m.depth_rb};
     glDeleteRenderbuffers(2, rbs);
   }
+  if (m.shadow_fbo != 0) {
+    glDeleteFramebuffers(1, &m.shadow_fbo);
+    glDeleteTextures(1, &m.shadow_tex);
+  }
+  if (m.detail_tex != 0) glDeleteTextures(1, &m.detail_tex);
 }
 
 void Renderer::render_camera(const CameraSetup& camera, const double T[16], double gain,
@@ -647,8 +1037,32 @@ void Renderer::render_camera(const CameraSetup& camera, const double T[16], doub
       add(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]));
     }
   }
-  m.draw(multiply(proj, view), origin, region, gain, k.width_px, k.height_px, out, stats_, false,
-         0);
+  // The ground that receives cast shadows: what the camera sees, within kShadowRangeM.
+  double recv_lo[3], recv_hi[3];
+  for (int r = 0; r < 2; ++r) {
+    recv_lo[r] = std::max(region[0][r], origin[r] - kShadowRangeM) - origin[r];
+    recv_hi[r] = std::min(region[1][r], origin[r] + kShadowRangeM) - origin[r];
+    recv_hi[r] = std::max(recv_hi[r], recv_lo[r]);
+  }
+  recv_lo[2] = z_lo - origin[2];
+  recv_hi[2] = z_hi - origin[2];
+  // The cameras do not draw the robot, but its chassis shades the ground they see.
+  GLsizei robot_vertices = 0;
+  m.robot_z_hi = -1e300;
+  const RobotBox& rb = m.options.robot_box;
+  if (m.shadows && rb.length_m > 0.0) {
+    std::vector<Vertex> verts;
+    const float grey[3] = {0.5f, 0.5f, 0.5f};
+    append_box(verts, T, 0.0, 0.0, rb.clearance_m + 0.5 * rb.height_m, 0.5 * rb.length_m,
+               0.5 * rb.width_m, 0.5 * rb.height_m, grey);
+    for (const Vertex& v : verts) m.robot_z_hi = std::max<double>(m.robot_z_hi, v.pos[2]);
+    glBindBuffer(GL_ARRAY_BUFFER, m.robot_vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(Vertex)),
+                 verts.data(), GL_DYNAMIC_DRAW);
+    robot_vertices = static_cast<GLsizei>(verts.size());
+  }
+  m.draw(multiply(proj, view), origin, region, recv_lo, recv_hi, kCameraShadowPx, gain, k.width_px,
+         k.height_px, out, stats_, false, robot_vertices);
 }
 
 void Renderer::render_topdown(const RobotDescription& robot, const double T[16], int max_side_px,
@@ -658,23 +1072,7 @@ void Renderer::render_topdown(const RobotDescription& robot, const double T[16],
   // The robot as boxes: chassis (Husky yellow) with a dark front half marker and the wheels.
   std::vector<Vertex> verts;
   auto add_box = [&](double cx, double cy, double cz, double hx, double hy, double hz,
-                     const float color[3]) {
-    double corners[8][3];
-    for (int c = 0; c < 8; ++c) {
-      const double local[3] = {cx + ((c & 1) ? hx : -hx), cy + ((c & 2) ? hy : -hy),
-                               cz + ((c & 4) ? hz : -hz)};
-      for (int r = 0; r < 3; ++r) {
-        corners[c][r] = T[r * 4 + 3];
-        for (int j = 0; j < 3; ++j) corners[c][r] += T[r * 4 + j] * local[j];
-      }
-    }
-    static const int faces[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                                    {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
-    for (const auto& f : faces) {
-      push_triangle(verts, corners[f[0]], corners[f[1]], corners[f[2]], color);
-      push_triangle(verts, corners[f[0]], corners[f[2]], corners[f[3]], color);
-    }
-  };
+                     const float color[3]) { append_box(verts, T, cx, cy, cz, hx, hy, hz, color); };
   const float body[3] = {0.95f, 0.75f, 0.1f}, dark[3] = {0.15f, 0.15f, 0.15f},
               red[3] = {0.85f, 0.1f, 0.1f};
   const double zc = robot.chassis_clearance_m + 0.5 * robot.chassis_height_m;
@@ -710,7 +1108,11 @@ void Renderer::render_topdown(const RobotDescription& robot, const double T[16],
   M[11] = 1.0 + 2.0 * z_lo / (z_hi - z_lo);
   M[15] = 1.0;
   const double origin[3] = {0.0, 0.0, 0.0};
-  m.draw(M, origin, nullptr, 1.0, w, h, out, stats_, true, static_cast<GLsizei>(verts.size()));
+  m.robot_z_hi = -1e300;
+  for (const Vertex& v : verts) m.robot_z_hi = std::max<double>(m.robot_z_hi, v.pos[2]);
+  const double recv_lo[3] = {b.lo[0], b.lo[1], b.lo[2]}, recv_hi[3] = {b.hi[0], b.hi[1], b.hi[2]};
+  m.draw(M, origin, nullptr, recv_lo, recv_hi, kTopdownShadowPx, 1.0, w, h, out, stats_, true,
+         static_cast<GLsizei>(verts.size()));
 }
 
 }  // namespace cropnav::sim

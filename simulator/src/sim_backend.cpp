@@ -98,6 +98,10 @@ class SimBackend final : public Backend {
     index_plants();
 
     render_options_.light = config.light;
+    render_options_.soil = config.soil;
+    render_options_.seed = seed;
+    render_options_.robot_box = {description_.chassis_length_m, description_.chassis_width_m,
+                                 description_.chassis_height_m, description_.chassis_clearance_m};
     if (render_) {
       if (!egl_) egl_ = std::make_unique<EglContext>(egl_platform_);
       renderer_ = std::make_unique<Renderer>(*egl_, *field_, *terrain_, render_options_);

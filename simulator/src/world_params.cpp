@@ -1,5 +1,8 @@
 #include "cropnav/simulator/world_params.hpp"
 
+#include <stdexcept>
+#include <string>
+
 #include "cropnav/core/param_binding.hpp"
 
 namespace cropnav::sim {
@@ -90,6 +93,55 @@ void visit_params(WorldConfig& w, V& v) {
   v.field("light.sun_azimuth_deg", l.sun_azimuth_deg, Unit{"deg"}, Range{0.0, 360.0},
           "sun azimuth from +x (east), counter-clockwise");
   v.field("light.ambient", l.ambient, Unit{}, Range{0.0, 1.0}, "ambient share of the lighting");
+  v.choice("light.sky", l.sky, {{"sun", Sky::kSun}, {"overcast", Sky::kOvercast}},
+           "sun: direct sunlight plus bluish sky light; overcast: diffuse light only (no cast "
+           "shadows, soft shading)");
+  v.field("light.shadows", l.shadows,
+          "cast shadows of plants, weeds, stones and the robot (shadow map); an overcast sky "
+          "has no direct light and casts none whatever this says");
+  v.field("light.intensity", l.intensity, Unit{}, Range{0.05, 4.0},
+          "scale of all light (1 = today's exposure)");
+  v.field("light.color_temperature_k", l.color_temperature_k, Unit{"K"}, Range{2000.0, 12000.0},
+          "colour temperature of the sunlight (overcast: of the diffuse light); 6500 = white, "
+          "lower is warmer (redder)");
+
+  SoilConfig& so = w.soil;
+  v.field("soil.color_r", so.color_r, Unit{}, Range{0.0, 1.0}, "mean soil albedo, red");
+  v.field("soil.color_g", so.color_g, Unit{}, Range{0.0, 1.0}, "mean soil albedo, green");
+  v.field("soil.color_b", so.color_b, Unit{}, Range{0.0, 1.0}, "mean soil albedo, blue");
+  v.field("soil.color_variation", so.color_variation, Unit{}, Range{0.0, 0.5},
+          "relative amplitude of the large-scale (metres) soil tint variation");
+  v.field("soil.grain", so.grain, Unit{}, Range{0.0, 0.5},
+          "relative amplitude of the grain at the terrain grid (per vertex)");
+  v.field("soil.texture", so.texture, Unit{}, Range{0.0, 1.0},
+          "contrast of the fine clod texture, drawn per pixel (0 = none, no cost)");
+  v.field("soil.texture_tile_m", so.texture_tile_m, Unit{"m"}, Range{0.05, 5.0},
+          "side of the repeating clod texture (64 texels)");
+  v.field("soil.straw_density_per_m2", so.straw_density_per_m2, Unit{"1/m^2"}, Range{0.0, 500.0},
+          "crop residue: straw pieces per square metre of ground");
+  v.field("soil.straw_length_m", so.straw_length_m, Unit{"m"}, Range{0.01, 0.5},
+          "mean length of a straw piece (lengths 0.5x to 1.5x)");
+  v.field("soil.stone_density_per_m2", so.stone_density_per_m2, Unit{"1/m^2"}, Range{0.0, 500.0},
+          "stones per square metre of ground");
+  v.field("soil.stone_size_min_m", so.stone_size_min_m, Unit{"m"}, Range{0.003, 0.3},
+          "smallest stone diameter");
+  v.field("soil.stone_size_max_m", so.stone_size_max_m, Unit{"m"}, Range{0.003, 0.3},
+          "largest stone diameter");
+  v.field("soil.tramline_every_rows", so.tramline_every_rows, Unit{}, Range{0, 100},
+          "a compacted wheel track (darker, smoother) along the gap after every N-th row "
+          "(0 = none)");
+  v.field("soil.tramline_width_m", so.tramline_width_m, Unit{"m"}, Range{0.05, 1.0},
+          "width of a wheel track");
+  v.field("soil.wet_fraction", so.wet_fraction, Unit{}, Range{0.0, 1.0},
+          "share of the ground covered by wet, darker patches");
+  v.field("soil.wet_patch_size_m", so.wet_patch_size_m, Unit{"m"}, Range{0.1, 100.0},
+          "typical size of a wet patch");
+  v.choice("soil.headland", so.headland,
+           {{"soil", HeadlandSurface::kSoil},
+            {"compacted", HeadlandSurface::kCompacted},
+            {"grass", HeadlandSurface::kGrass}},
+           "surface beyond the row ends: like the field, compacted (darker, smooth) or a grass "
+           "strip");
 }
 
 template <class V>
@@ -125,7 +177,15 @@ const ParamSpecs& world_parameter_specs() {
   return specs;
 }
 
-WorldConfig world_config_from(const ParamSet& world) { return config_from<WorldConfig>(world); }
+WorldConfig world_config_from(const ParamSet& world) {
+  WorldConfig w = config_from<WorldConfig>(world);
+  if (w.soil.stone_size_min_m > w.soil.stone_size_max_m) {
+    throw std::invalid_argument(
+        "world: soil.stone_size_min_m (" + std::to_string(w.soil.stone_size_min_m) +
+        ") exceeds soil.stone_size_max_m (" + std::to_string(w.soil.stone_size_max_m) + ")");
+  }
+  return w;
+}
 
 const ParamSpecs& backend_parameter_specs() {
   static const ParamSpecs specs = specs_of(SimBackendConfig{});

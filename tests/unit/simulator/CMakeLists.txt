@@ -5,6 +5,8 @@ cropnav_add_test(test_sim_field SOURCES test_field.cpp test_terrain.cpp test_ima
   LIBS cropnav_sim)
 cropnav_add_test(test_sim_backend SOURCES test_sim_backend.cpp)
 cropnav_add_test(test_sim_render SOURCES test_render.cpp LIBS cropnav_sim)
+# Sun, sky, cast shadows and the ground's appearance, at the library level.
+cropnav_add_test(test_sim_shadows SOURCES test_shadows.cpp LIBS cropnav_sim)
 foreach(t test_sim_backend test_sim_render)
   add_dependencies(${t} cropnav_backend_sim cropnav_robot_husky cropnav_robot_bonnbot)
 endforeach()

@@ -2,6 +2,7 @@
 // renderer (surfaceless platform) on CPU-only machines, the NVIDIA EGL device when present.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -33,8 +34,20 @@ class EglContext {
   std::string description_;
 };
 
+/// The robot's chassis as a box in the robot frame (origin on the ground between the wheels):
+/// the cameras do not draw the robot, but it casts a shadow into their view.
+struct RobotBox {
+  double length_m = 0.0;  // 0: no robot shadow
+  double width_m = 0.0;
+  double height_m = 0.0;
+  double clearance_m = 0.0;
+};
+
 struct RenderOptions {
   LightConfig light;
+  SoilConfig soil;
+  std::uint64_t seed = 1;  // run seed: clod texture, wet patches, stones and straw
+  RobotBox robot_box;
   double near_clip_m = 0.03;
   double far_clip_m = 30.0;
 };
@@ -50,6 +63,8 @@ struct RenderStats {
   double raster_s = 0.0;
   double readback_s = 0.0;
   double convert_s = 0.0;
+  double shadow_s = 0.0;  // GL calls of the shadow map's depth pass (included in submit_s)
+  int shadow_chunks_drawn = 0;
 };
 
 /// Draws terrain, plants and weeds. Geometry lives in GPU buffers split into square chunks,

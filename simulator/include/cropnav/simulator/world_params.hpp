@@ -21,12 +21,39 @@ struct StartConfig {
 };
 StartConfig start_config_from(const ParamSet& world);
 
+/// `light.*`: sun and sky. Overcast light is diffuse only (no direct sun, no cast shadows).
+enum class Sky { kSun, kOvercast };
 struct LightConfig {
   double sun_elevation_deg = 55.0;
   double sun_azimuth_deg = 135.0;  // from +x (east) counter-clockwise
-  double ambient = 0.35;
+  double ambient = 0.35;           // share of the light that is not direct sunlight
+  Sky sky = Sky::kSun;
+  bool shadows = true;  // cast shadows of the direct sun (none under an overcast sky)
+  double intensity = 1.0;
+  double color_temperature_k = 6500.0;  // of the direct (sun) or diffuse (overcast) light
 };
 LightConfig light_config_from(const ParamSet& world);
+
+/// `soil.*`: the ground's colour and texture, ground litter, tramlines, wet patches and the
+/// headland surface. Visual only: the physics and the ground truth do not see any of it.
+enum class HeadlandSurface { kSoil, kCompacted, kGrass };
+struct SoilConfig {
+  double color_r = 0.47, color_g = 0.345, color_b = 0.24;  // mean albedo, linear 0..1
+  double color_variation = 0.05;  // relative amplitude of the large-scale tint/moisture pattern
+  double grain = 0.12;            // relative amplitude of the per-vertex (5 cm) grain
+  double texture = 0.0;           // contrast of the fine clod texture (per pixel)
+  double texture_tile_m = 0.32;   // side of the repeating clod texture (64 texels)
+  double straw_density_per_m2 = 0.0;
+  double straw_length_m = 0.08;  // mean length of a straw piece (0.5x to 1.5x)
+  double stone_density_per_m2 = 0.0;
+  double stone_size_min_m = 0.01;
+  double stone_size_max_m = 0.04;
+  int tramline_every_rows = 0;  // 0: none; else a wheel track in the gap after every N-th row
+  double tramline_width_m = 0.25;
+  double wet_fraction = 0.0;  // share of the ground covered by wet (dark) patches
+  double wet_patch_size_m = 2.0;
+  HeadlandSurface headland = HeadlandSurface::kSoil;
+};
 
 /// The whole `world` section.
 struct WorldConfig {
@@ -35,6 +62,7 @@ struct WorldConfig {
   TerrainConfig terrain;
   StartConfig start;
   LightConfig light;
+  SoilConfig soil;
 };
 /// From a world ParamSet validated against world_parameter_specs().
 WorldConfig world_config_from(const ParamSet& world);
