@@ -125,13 +125,6 @@ void SoilPainter::paint(double x, double y, int i, int j, float rgb[3],
   for (int k = 0; k < 3; ++k) c[k] = base[k] * tint * grain;
   double texture = 1.0;
 
-  if (wet_threshold_ < 1.5) {
-    // Wet soil: darker, a little more saturated, smoother.
-    const double wet = smoothstep(wet_threshold_ - 0.02, wet_threshold_ + 0.02, wet_noise(x, y));
-    const double dark[3] = {0.60, 0.58, 0.55};
-    for (int k = 0; k < 3; ++k) c[k] *= 1.0 - wet * (1.0 - dark[k]);
-    texture *= 1.0 - 0.5 * wet;
-  }
   const double track = tramline_weight(x, y);
   if (track > 0.0) {
     // A wheel track: pressed smooth and darker, almost no grain.
@@ -160,6 +153,13 @@ void SoilPainter::paint(double x, double y, int i, int j, float rgb[3],
     }
     for (int k = 0; k < 3; ++k) c[k] += headland * (s[k] - c[k]);
     texture *= 1.0 - 0.6 * headland;
+  }
+  if (wet_threshold_ < 1.5) {
+    // Wet ground (on top of tracks and headland): darker, a little more saturated, smoother.
+    const double wet = smoothstep(wet_threshold_ - 0.02, wet_threshold_ + 0.02, wet_noise(x, y));
+    const double dark[3] = {0.60, 0.58, 0.55};
+    for (int k = 0; k < 3; ++k) c[k] *= 1.0 - wet * (1.0 - dark[k]);
+    texture *= 1.0 - 0.5 * wet;
   }
   for (int k = 0; k < 3; ++k) rgb[k] = static_cast<float>(clamp01(c[k]));
   texture_weight = static_cast<float>(texture);

@@ -103,13 +103,18 @@ in float v_texture;
 void main() {
   vec3 direct = v_direct;
 #ifdef SHADOWS
+#ifdef SOFT_SHADOWS
   // Four bilinear depth comparisons 1.5 texels apart: a soft edge about three texels wide.
   float t = 0.75 * u_shadow_texel;
-  float lit = texture(u_shadow_map, v_shadow + vec3(-t, -t, 0.0)) +
-              texture(u_shadow_map, v_shadow + vec3(t, -t, 0.0)) +
-              texture(u_shadow_map, v_shadow + vec3(-t, t, 0.0)) +
-              texture(u_shadow_map, v_shadow + vec3(t, t, 0.0));
-  direct *= 0.25 * lit;
+  float lit = 0.25 * (texture(u_shadow_map, v_shadow + vec3(-t, -t, 0.0)) +
+                      texture(u_shadow_map, v_shadow + vec3(t, -t, 0.0)) +
+                      texture(u_shadow_map, v_shadow + vec3(-t, t, 0.0)) +
+                      texture(u_shadow_map, v_shadow + vec3(t, t, 0.0)));
+#else
+  // One bilinear depth comparison (2x2 PCF): the edge is smooth over one texel.
+  float lit = texture(u_shadow_map, v_shadow);
+#endif
+  direct *= lit;
 #endif
   vec3 c = v_ambient + direct;
 #ifdef TEXTURE

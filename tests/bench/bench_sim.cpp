@@ -1,6 +1,7 @@
 // Simulator benchmarks: real-time factor of driving along a row with both cameras rendered
-// at 20 Hz (640x480), and the render time of one frame for a 4-row and a 32-row field (which
-// must not grow with the field, thanks to frustum culling).
+// at 20 Hz (640x480), with and without cast shadows, and the render time of one frame for a
+// 4-, 32- and 200-row field (which must not grow with the field, thanks to frustum culling),
+// with shadows and soil features on and off.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -31,10 +32,12 @@ void BM_SimDriveRowBothCameras(benchmark::State& state) {
   auto backend = host.create_backend("sim");
   backend->configure(defaults_of(backend->parameters()));
   const bool rough = state.range(0) != 0;
+  const bool shadows = state.range(1) != 0;
   const ParamSet world =
       params_from_overrides(backend->world_parameters(),
                             sets({"field.rows=8", "field.row_length_m=20",
-                                  std::string("terrain.amplitude_m=") + (rough ? "0.03" : "0")}),
+                                  std::string("terrain.amplitude_m=") + (rough ? "0.03" : "0"),
+                                  std::string("light.shadows=") + (shadows ? "true" : "false")}),
                             "world");
   backend->start(*robot, world, 1);
   const double dt_s = 0.05;
@@ -58,9 +61,10 @@ void BM_SimDriveRowBothCameras(benchmark::State& state) {
   backend.reset();
 }
 BENCHMARK(BM_SimDriveRowBothCameras)
-    ->Arg(0)
-    ->Arg(1)
-    ->ArgName("rough")
+    ->Args({0, 0})
+    ->Args({0, 1})
+    ->Args({1, 1})
+    ->ArgNames({"rough", "shadows"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
@@ -108,7 +112,17 @@ void BM_RenderFrame(benchmark::State& state) {
   const sim::Field field = sim::generate_field(config, 1);
   const sim::Terrain terrain = sim::generate_terrain(sim::TerrainConfig{}, field, 1);
   static std::unique_ptr<sim::EglContext> context = std::make_unique<sim::EglContext>("auto");
-  sim::Renderer renderer(*context, field, terrain, sim::RenderOptions{});
+  sim::RenderOptions options;
+  options.light.shadows = state.range(1) != 0;
+  options.robot_box = {0.99, 0.57, 0.25, 0.13};  // the Husky's chassis
+  if (state.range(2) != 0) {                     // every soil feature on
+    options.soil.texture = 0.3;
+    options.soil.stone_density_per_m2 = 20.0;
+    options.soil.straw_density_per_m2 = 30.0;
+    options.soil.wet_fraction = 0.2;
+    options.soil.tramline_every_rows = 4;
+  }
+  sim::Renderer renderer(*context, field, terrain, options);
   CameraSetup camera;
   camera.intrinsics = CameraIntrinsics::from_hfov(640, 480, 70.0 * M_PI / 180.0);
   const double y = field.rows[field.rows.size() / 2].lateral_m;
@@ -136,11 +150,16 @@ void BM_RenderFrame(benchmark::State& state) {
   state.counters["triangles"] = static_cast<double>(renderer.last_stats().triangles_drawn);
   state.counters["plants"] = static_cast<double>(field.plants.size());
 }
+// rows, shadows (the shadow map's depth pass and lookup), soil (texture, stones, straw, wet
+// patches, tramlines).
 BENCHMARK(BM_RenderFrame)
-    ->Arg(4)
-    ->Arg(32)
-    ->Arg(200)
-    ->ArgName("rows")
+    ->Args({4, 0, 0})
+    ->Args({4, 1, 0})
+    ->Args({4, 0, 1})
+    ->Args({4, 1, 1})
+    ->Args({32, 1, 0})
+    ->Args({200, 1, 0})
+    ->ArgNames({"rows", "shadows", "soil"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
