@@ -12,11 +12,12 @@ add_library(cropnav_sim STATIC
   src/egl_context.cpp
   src/renderer.cpp
   src/plant_mesh.cpp
-  src/image_noise.cpp)
+  src/image_noise.cpp
+  src/camera_effects.cpp)
 target_include_directories(cropnav_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cropnav_sim
   PUBLIC cropnav::core
-  PRIVATE PkgConfig::BULLET OpenGL::OpenGL OpenGL::EGL)
+  PRIVATE PkgConfig::BULLET OpenGL::OpenGL OpenGL::EGL ${OpenCV_LIBS})
 set_target_properties(cropnav_sim PROPERTIES
   POSITION_INDEPENDENT_CODE ON
   CXX_VISIBILITY_PRESET hidden

@@ -60,9 +60,12 @@ RowFeature row_feature_from_line(double a_px, double b, const CameraIntrinsics& 
 namespace {
 constexpr double kMinSlopeSpanM = 0.2;  // crops' extent along x_R needed to update the slope
 constexpr double kMinRowFollowM = 1.5;  // shorter follow_row segments that lose the row re-enter
+// The scheme works in the rectified image (same K, no distortion): detections are undistorted
+// on the way in, so rows are straight lines and the feature is a pinhole one.
 CameraSetup assumed(CameraSetup camera, const NavigationConfig& config) {
   if (config.tilt_rad) camera.mount.tilt_rad = *config.tilt_rad;
   if (config.height_m) camera.mount.z_m = *config.height_m;
+  camera.intrinsics = camera.intrinsics.rectified();
   return camera;
 }
 double median(std::vector<double> values) {
@@ -74,7 +77,11 @@ double median(std::vector<double> values) {
 
 Navigation::Navigation(const NavigationConfig& config, const CameraSetup& front,
                        const CameraSetup& back)
-    : config_(config), front_(assumed(front, config)), back_(assumed(back, config)) {}
+    : config_(config),
+      front_(assumed(front, config)),
+      back_(assumed(back, config)),
+      front_lens_(front.intrinsics),
+      back_lens_(back.intrinsics) {}
 
 double Navigation::row_spacing_for_shift_m() const {
   // A few frames of neighbours are needed before the estimate is trusted.
@@ -86,10 +93,13 @@ Navigation::Selection Navigation::select(CameraId camera, const Detections& dete
   const CameraSetup& setup = assumed_camera(camera);
   Selection sel;
   sel.plants = static_cast<int>(detections.plants.size());
+  const CameraIntrinsics& lens = camera == CameraId::kFront ? front_lens_ : back_lens_;
   for (const PlantDetection& p : detections.plants) {
+    double u_px = p.u_px, v_px = p.v_px;
+    if (lens.distorted() && !undistort_pixel(lens, p.u_px, p.v_px, u_px, v_px)) continue;
     Vec3 g;
-    if (!pixel_to_ground(setup, p.u_px, p.v_px, g)) continue;  // above the horizon
-    const GroundCrop crop{p.u_px, p.v_px, g.x, g.y, p.area_px};
+    if (!pixel_to_ground(setup, u_px, v_px, g)) continue;  // above the horizon
+    const GroundCrop crop{u_px, v_px, g.x, g.y, p.area_px};
     const double lateral_m = std::abs(window_.lateral_of(g.x, g.y));
     if (lateral_m <= 0.5 * config_.window_width_m) {
       sel.inside.push_back(crop);

@@ -109,14 +109,49 @@ __attribute__((target("avx2"))) void apply_avx2(Streams& streams, std::int16_t s
 
 }  // namespace
 
-ImageNoise::ImageNoise(double std_levels) {
-  if (!(std_levels > 0.0) || std_levels > 64.0) {
+ImageNoise::ImageNoise(double std_levels, const SensorNoise& sensor)
+    : std_levels_(std_levels), sensor_(sensor) {
+  if (!(std_levels >= 0.0) || std_levels > 64.0 || (std_levels == 0.0 && !sensor.active())) {
     throw std::invalid_argument("image noise: std must be in (0, 64] levels");
+  }
+  if (sensor.full_well_e < 0.0 || !(sensor.read_noise_levels >= 0.0)) {
+    throw std::invalid_argument("image noise: full well and read noise must not be negative");
   }
   scale_q10_ = static_cast<std::int16_t>(std::lround(std_levels / kSumStd * 1024.0));
 }
 
+void ImageNoise::apply_sensor(Image& image, Rng& rng, double gain) const {
+  // Per level: the noise std in units of 2^-12 of the uniform-sum deviate (whose std is
+  // kSumStd), capped where the int32 product could overflow.
+  std::int32_t scale_q12[256];
+  const double shot_per_level = sensor_.full_well_e > 0.0 ? gain * 255.0 / sensor_.full_well_e : 0;
+  const double read = sensor_.read_noise_levels * gain;
+  for (int level = 0; level < 256; ++level) {
+    const double var = std_levels_ * std_levels_ + read * read + shot_per_level * level;
+    const double sigma = std::min(std::sqrt(var), 255.0);
+    scale_q12[level] = static_cast<std::int32_t>(std::lround(sigma / kSumStd * 4096.0));
+  }
+  Streams streams(rng);
+  std::uint8_t* px = image.pixels.data();
+  const std::size_t n = image.pixels.size();
+  std::uint8_t r[4][32];
+  for (std::size_t k = 0; k < n; k += 32) {
+    for (auto& round : r) streams.next(round);
+    const std::size_t count = std::min<std::size_t>(32, n - k);
+    for (std::size_t j = 0; j < count; ++j) {
+      const int centred = r[0][j] + r[1][j] + r[2][j] + r[3][j] - 510;
+      const int level = px[k + j];
+      const int noise = (centred * scale_q12[level] + 2048) >> 12;
+      px[k + j] = static_cast<std::uint8_t>(std::clamp(level + noise, 0, 255));
+    }
+  }
+}
+
 void ImageNoise::apply_portable(Image& image, Rng& rng) const {
+  if (sensor_.active()) {
+    apply_sensor(image, rng, 1.0);
+    return;
+  }
   Streams streams(rng);
   std::uint8_t* px = image.pixels.data();
   const std::size_t n = image.pixels.size();
@@ -125,7 +160,11 @@ void ImageNoise::apply_portable(Image& image, Rng& rng) const {
   }
 }
 
-void ImageNoise::apply(Image& image, Rng& rng) const {
+void ImageNoise::apply(Image& image, Rng& rng, double gain) const {
+  if (sensor_.active()) {
+    apply_sensor(image, rng, gain);
+    return;
+  }
 #if defined(__x86_64__)
   static const bool avx2 = __builtin_cpu_supports("avx2");
   if (avx2) {

@@ -9,6 +9,7 @@
 
 #include "cropnav/core/camera_model.hpp"
 #include "cropnav/core/plugin.hpp"
+#include "cropnav/simulator/camera_effects.hpp"
 #include "cropnav/simulator/field.hpp"
 #include "cropnav/simulator/image_noise.hpp"
 #include "cropnav/simulator/physics.hpp"
@@ -43,6 +44,7 @@ class SimBackend final : public Backend {
     render_options_.near_clip_m = c.near_clip_m;
     render_options_.far_clip_m = c.far_clip_m;
     render_ = c.render;
+    camera_config_ = c.camera;
     if (render_options_.near_clip_m >= render_options_.far_clip_m) {
       throw std::invalid_argument("sim backend: near_clip_m must be below far_clip_m");
     }
@@ -94,7 +96,11 @@ class SimBackend final : public Backend {
     frame_step_[0] = frame_step_[1] = -1;
     image_rng_ = std::make_unique<Rng>(stream_seed(seed, "image"));
     noise_.reset();
-    if (image_noise_std_ > 0.0) noise_ = std::make_unique<ImageNoise>(image_noise_std_);
+    const SensorNoise sensor{camera_config_.full_well_e, camera_config_.read_noise_levels};
+    if (image_noise_std_ > 0.0 || sensor.active()) {
+      noise_ = std::make_unique<ImageNoise>(image_noise_std_, sensor);
+    }
+    start_camera_effects(seed);
     index_plants();
 
     render_options_.light = config.light;
@@ -126,12 +132,19 @@ class SimBackend final : public Backend {
         if (render_) {
           const double gain =
               exposure_std_ > 0.0 ? std::exp(exposure_std_ * image_rng_->normal()) : 1.0;
-          renderer_->render_camera(description_.camera(camera), frame_T_[k], gain, frames_[k]);
+          CameraEffects* effects = effects_[k].get();
+          if (effects) {
+            effects->capture(*renderer_, description_.camera(camera), frame_T_[k], poses_.get(),
+                             time_s_, gain, frames_[k]);
+          } else {
+            renderer_->render_camera(description_.camera(camera), frame_T_[k], gain, frames_[k]);
+          }
           if (noise_) {
             // A sub-stream per frame: the noise of one frame never shifts another's.
             Rng rng(image_rng_->next());
-            noise_->apply(frames_[k], rng);
+            noise_->apply(frames_[k], rng, effects ? effects->gain() : 1.0);
           }
+          if (effects) effects->finish(frames_[k], time_s_);
         }
         frame_step_[k] = steps_;
       }
@@ -188,6 +201,7 @@ class SimBackend final : public Backend {
       physics_->set_wheel_speeds(robot_->mix(wheel_command));
       physics_->step();
       ++steps_;
+      if (poses_) record_pose();
     }
     const Pose3 p = physics_->robot_pose();
     if (!terrain_->contains(p.x_m, p.y_m, 0.5)) {
@@ -313,6 +327,30 @@ class SimBackend final : public Backend {
   }
 
  private:
+  // Image formation beyond the plain render (camera_effects.hpp), per camera, and the pose
+  // history motion blur reads.
+  void start_camera_effects(std::uint64_t seed) {
+    poses_.reset();
+    for (int k = 0; k < 2; ++k) {
+      effects_[k].reset();
+      const CameraIntrinsics& lens =
+          description_.camera(k == 0 ? CameraId::kFront : CameraId::kBack).intrinsics;
+      if (render_ && CameraEffects::needed(camera_config_, lens)) {
+        effects_[k] = std::make_unique<CameraEffects>(
+            camera_config_, lens, stream_seed(seed, k == 0 ? "camera_front" : "camera_back"));
+      }
+    }
+    if (render_ && camera_config_.exposure_time_s > 0.0) {
+      poses_ = std::make_unique<PoseHistory>(camera_config_.exposure_time_s);
+      record_pose();
+    }
+  }
+  void record_pose() {
+    double T[16];
+    physics_->robot_transform(T);
+    poses_->push(steps_ / physics_options_.rate_hz, T);
+  }
+
   // The plants with their height, sorted into square cells (for true_view), once per start.
   void index_plants() {
     true_plants_.clear();
@@ -380,6 +418,9 @@ class SimBackend final : public Backend {
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<Rng> image_rng_;
   std::unique_ptr<ImageNoise> noise_;
+  CameraEffectsConfig camera_config_;
+  std::unique_ptr<CameraEffects> effects_[2];
+  std::unique_ptr<PoseHistory> poses_;
   // Plants sorted by cell of kCellM (for true_view): cell c holds [cell_start_[c],
   // cell_start_[c + 1]) of true_plants_.
   static constexpr double kCellM = 1.0;

@@ -118,6 +118,35 @@ void visit_params(SimBackendConfig& c, V& v) {
   v.field("render", c.render,
           "render the cameras; false: no EGL at all, grab() gives a uniform grey frame (for the "
           "simulation-only truth detector)");
+  v.group("camera", c.camera);
+}
+
+template <class V>
+void visit_params(CameraEffectsConfig& c, V& v) {
+  v.field("exposure_time_s", c.exposure_time_s, Unit{"s"}, Range{0.0, 0.2},
+          "shutter time before each capture; the camera's motion during it blurs the image "
+          "(0 = no motion blur)");
+  v.field("blur_samples", c.blur_samples, Unit{}, Range{2, 32},
+          "sub-frames rendered at poses spread over the exposure time and averaged (motion "
+          "blur only; each costs one render)");
+  v.field("ae_target_level", c.ae_target_level, Unit{"levels"}, Range{0.0, 250.0},
+          "auto-exposure: the gain adapts toward this mean brightness of the image (0 = off, "
+          "fixed gain 1)");
+  v.field("ae_time_constant_s", c.ae_time_constant_s, Unit{"s"}, Range{0.01, 60.0},
+          "auto-exposure: time constant of the gain's approach to its target (log domain)");
+  v.field("wb_drift_std", c.wb_drift_std, Unit{}, Range{0.0, 0.5},
+          "white balance: stationary standard deviation of the random drift of the log red "
+          "and blue gains (0 = off)");
+  v.field("wb_drift_time_s", c.wb_drift_time_s, Unit{"s"}, Range{0.1, 3600.0},
+          "white balance: correlation time of the drift");
+  v.field("full_well_e", c.full_well_e, Unit{"e-"}, Range{0.0, 1e6},
+          "shot noise: electrons at full scale (level 255) at gain 1; variance in levels^2 is "
+          "level * gain * 255 / full_well_e (0 = off)");
+  v.field("read_noise_levels", c.read_noise_levels, Unit{"levels"}, Range{0.0, 64.0},
+          "read noise: standard deviation of the signal-independent sensor noise, scaled by "
+          "the auto-exposure gain (adds to image_noise_std, which is not)");
+  v.field("jpeg_quality", c.jpeg_quality, Unit{}, Range{0, 100},
+          "JPEG-compress every frame at this quality (0 = off)");
 }
 
 const ParamSpecs& world_parameter_specs() {

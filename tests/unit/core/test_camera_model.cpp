@@ -1,7 +1,10 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <string>
 
 #include "cropnav/core/camera_model.hpp"
+#include "cropnav/core/config.hpp"
+#include "cropnav/core/navigation.hpp"
 
 using namespace cropnav;
 
@@ -73,4 +76,118 @@ TEST_CASE("the lateral shift formula matches the projection of a shifted ground 
   REQUIRE(project_robot_point(c, {g.x, g.y - 0.5, 0.0}, u_shifted, v_shifted));
   CHECK(v_shifted == Approx(400.0));
   CHECK(u_shifted - 320.0 == Approx(lateral_shift_px(c, 0.5, 400.0)));
+}
+
+namespace {
+// A cheap wide lens: strong barrel distortion and a little decentring.
+CameraSetup distorted_camera(bool back, double tilt_deg) {
+  CameraSetup c = camera(back, tilt_deg);
+  c.intrinsics.k1 = -0.3;
+  c.intrinsics.k2 = 0.08;
+  c.intrinsics.p1 = 0.002;
+  c.intrinsics.p2 = -0.001;
+  return c;
+}
+
+Detections row_seen_by(const CameraSetup& cam, double offset_m, double slope) {
+  Detections d;
+  for (double x = 0.6; x <= 2.0; x += 0.1) {
+    double u, v;
+    if (!project_robot_point(cam, Vec3{x, offset_m + slope * x, 0.0}, u, v)) continue;
+    if (u < 0 || u > cam.intrinsics.width_px - 1 || v < 0 || v > cam.intrinsics.height_px - 1)
+      continue;
+    d.plants.push_back({u, v, 40.0});
+  }
+  return d;
+}
+
+NavigationOutput one_tick(const CameraSetup& described, const Detections& seen,
+                          GroundWindow& window) {
+  const NavigationConfig config =
+      NavigationConfig::from_params(defaults_of(navigation_parameters()));
+  Navigation nav(config, described, camera(true, 70));
+  const NavigationOutput out = nav.update(0.0, [&](CameraId id, Detections& d) {
+    if (id != CameraId::kFront) return false;
+    d = seen;
+    return true;
+  });
+  window = nav.window();
+  return out;
+}
+}  // namespace
+
+TEST_CASE("lens distortion follows the Brown-Conrady formula and undistortion inverts it",
+          "[camera][distortion]") {
+  const CameraSetup c = distorted_camera(false, 70);
+  const CameraIntrinsics& K = c.intrinsics;
+  // A ground point, its pinhole normalised coordinates, and where the formula puts it.
+  const Vec3 p{1.2, -0.35, 0.0};
+  const Vec3 pc = robot_to_camera(c.mount, p);
+  const double x = pc.x / pc.z, y = pc.y / pc.z;
+  const double r2 = x * x + y * y;
+  const double radial = 1.0 - 0.3 * r2 + 0.08 * r2 * r2;
+  const double x_d = x * radial + 2 * 0.002 * x * y - 0.001 * (r2 + 2 * x * x);
+  const double y_d = y * radial + 0.002 * (r2 + 2 * y * y) + 2 * -0.001 * x * y;
+  double u, v;
+  REQUIRE(project_robot_point(c, p, u, v));
+  CHECK(u == Approx(K.cx_px + K.fx_px * x_d).margin(1e-9));
+  CHECK(v == Approx(K.cy_px + K.fy_px * y_d).margin(1e-9));
+  // Barrel: the point is pulled toward the centre.
+  CHECK(std::hypot(u - K.cx_px, v - K.cy_px) < std::hypot(K.fx_px * x, K.fy_px * y));
+  // Undistortion inverts distortion everywhere in the image, corners included.
+  double worst_px = 0.0;
+  for (double ud = 0; ud <= 639; ud += 31.95) {
+    for (double vd = 0; vd <= 479; vd += 23.95) {
+      double ui, vi, u2, v2;
+      REQUIRE(undistort_pixel(K, ud, vd, ui, vi));
+      distort_pixel(K, ui, vi, u2, v2);
+      worst_px = std::max(worst_px, std::hypot(u2 - ud, v2 - vd));
+    }
+  }
+  CHECK(worst_px < 0.01);
+  // Back-projection through the lens finds the ground point again.
+  Vec3 g;
+  REQUIRE(pixel_to_ground(c, u, v, g));
+  CHECK(g.x == Approx(p.x).margin(1e-6));
+  CHECK(g.y == Approx(p.y).margin(1e-6));
+  // Without distortion the pixel functions are the identity.
+  double ui, vi;
+  REQUIRE(undistort_pixel(K.rectified(), 17.0, 401.0, ui, vi));
+  CHECK(ui == 17.0);
+  CHECK(vi == 401.0);
+}
+
+TEST_CASE("a lens that folds over inside the image is refused", "[camera][distortion]") {
+  CameraIntrinsics K = camera(false, 70).intrinsics;
+  K.k1 = -1.0;  // r (1 - r^2) peaks at r = 0.58, inside the 0.88 corner
+  std::string why;
+  CHECK_FALSE(distortion_invertible(K, &why));
+  CHECK_THAT(why, Catch::Contains("folds over"));
+  K.k1 = -0.3;
+  K.k2 = 0.08;
+  CHECK(distortion_invertible(K));
+}
+
+TEST_CASE(
+    "the navigation undistorts detections: a distorted camera sees the row where a pinhole "
+    "does",
+    "[camera][distortion][navigation]") {
+  const CameraSetup lens = distorted_camera(false, 70);
+  const CameraSetup pinhole = camera(false, 70);
+  const double offset_m = 0.05, slope = 0.03;
+  GroundWindow w_pinhole, w_lens, w_ignored;
+  const NavigationOutput a = one_tick(pinhole, row_seen_by(pinhole, offset_m, slope), w_pinhole);
+  const NavigationOutput b = one_tick(lens, row_seen_by(lens, offset_m, slope), w_lens);
+  // The same detections handed to a navigation that is not told about the lens.
+  const NavigationOutput c = one_tick(pinhole, row_seen_by(lens, offset_m, slope), w_ignored);
+  REQUIRE(a.has_feature);
+  REQUIRE(b.has_feature);
+  REQUIRE(c.has_feature);
+  CHECK(b.lateral_error == Approx(a.lateral_error).margin(1e-4));
+  CHECK(b.feature.theta_rad == Approx(a.feature.theta_rad).margin(1e-4));
+  CHECK(w_lens.offset_m == Approx(offset_m).margin(1e-3));
+  CHECK(w_lens.slope == Approx(slope).margin(1e-3));
+  // Ignoring the lens puts the row somewhere else: the comparison above can fail.
+  CHECK(std::fabs(c.lateral_error - a.lateral_error) > 0.01);
+  CHECK(std::fabs(w_ignored.offset_m - offset_m) + std::fabs(w_ignored.slope - slope) > 0.01);
 }

@@ -28,3 +28,12 @@ foreach(plugin cropnav_detector_exg cropnav_controller_ibvs)
     add_dependencies(test_sim_truth ${plugin})
   endif()
 endforeach()
+
+# The camera's image formation (camera_effects.hpp) and, through the backend, motion blur and
+# the lens seen by the exg detector and the navigation.
+cropnav_add_test(test_sim_camera_effects SOURCES test_camera_effects.cpp
+  LIBS cropnav_sim ${OpenCV_LIBS})
+add_dependencies(test_sim_camera_effects cropnav_backend_sim cropnav_robot_husky)
+if(TARGET cropnav_detector_exg)
+  add_dependencies(test_sim_camera_effects cropnav_detector_exg)
+endif()

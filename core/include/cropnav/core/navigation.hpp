@@ -190,7 +190,8 @@ class Navigation {
   const GroundWindow& window() const { return window_; }
   /// Row spacing used for the next shift (the estimate in `estimate` mode once available).
   double row_spacing_for_shift_m() const;
-  /// The camera model the scheme assumes for camera `id`.
+  /// The camera model the scheme assumes for camera `id`: the rectified one (its pixels are
+  /// the detections' after undistortion).
   const CameraSetup& assumed_camera(CameraId id) const {
     return id == CameraId::kFront ? front_ : back_;
   }
@@ -220,6 +221,7 @@ class Navigation {
 
   NavigationConfig config_;
   CameraSetup front_, back_;
+  CameraIntrinsics front_lens_, back_lens_;  // as the robot describes them, with distortion
   NavState state_ = NavState::kEnterRow;
   CameraId camera_ = CameraId::kFront;
   double direction_ = 1.0;  // sign of v

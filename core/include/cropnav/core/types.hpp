@@ -58,7 +58,8 @@ struct Image {
   }
 };
 
-/// Pinhole intrinsics in pixels (no distortion: rectify before the detector).
+/// Pinhole intrinsics in pixels plus Brown-Conrady lens distortion (OpenCV's and ROS
+/// camera_info's plumb_bob D = k1, k2, p1, p2; all 0: an ideal pinhole).
 struct CameraIntrinsics {
   int width_px = 640;
   int height_px = 480;
@@ -66,6 +67,17 @@ struct CameraIntrinsics {
   double fy_px = 457.0;
   double cx_px = 319.5;
   double cy_px = 239.5;
+  double k1 = 0.0;  // radial: r_d = r (1 + k1 r^2 + k2 r^4), r in normalised coordinates
+  double k2 = 0.0;
+  double p1 = 0.0;  // tangential (decentring)
+  double p2 = 0.0;
+  bool distorted() const { return k1 != 0.0 || k2 != 0.0 || p1 != 0.0 || p2 != 0.0; }
+  /// The same camera without distortion (the rectified image with the same K).
+  CameraIntrinsics rectified() const {
+    CameraIntrinsics k = *this;
+    k.k1 = k.k2 = k.p1 = k.p2 = 0.0;
+    return k;
+  }
   /// Square pixels, principal point at the image centre, from a horizontal field of view.
   static CameraIntrinsics from_hfov(int width_px, int height_px, double hfov_rad);
 };

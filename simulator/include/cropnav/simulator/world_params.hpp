@@ -40,6 +40,21 @@ struct WorldConfig {
 WorldConfig world_config_from(const ParamSet& world);
 const ParamSpecs& world_parameter_specs();
 
+/// The simulated camera's image formation beyond the pinhole render (`camera.*` keys of the
+/// sim's `backend.params`); every default leaves the images as a plain render gives them. The
+/// lens distortion is the robot's (its cameras' k1, k2, p1, p2), not a key here.
+struct CameraEffectsConfig {
+  double exposure_time_s = 0.0;  // motion blur: the shutter is open this long before capture
+  int blur_samples = 6;          // sub-frames rendered over the exposure time
+  double ae_target_level = 0.0;  // auto-exposure: target mean brightness (0 = off)
+  double ae_time_constant_s = 0.5;
+  double wb_drift_std = 0.0;  // stationary std of the log red and blue gains (0 = off)
+  double wb_drift_time_s = 30.0;
+  double full_well_e = 0.0;  // shot noise: electrons at level 255 (0 = off)
+  double read_noise_levels = 0.0;
+  int jpeg_quality = 0;  // 0 = no compression
+};
+
 /// The sim backend's own `backend.params`.
 struct SimBackendConfig {
   double physics_rate_hz = 240.0;
@@ -52,6 +67,7 @@ struct SimBackendConfig {
   double near_clip_m = 0.03;
   double far_clip_m = 30.0;
   bool render = true;  // false: no EGL, uniform frames (render-free mode)
+  CameraEffectsConfig camera;
 };
 SimBackendConfig sim_backend_config_from(const ParamSet& params);
 const ParamSpecs& backend_parameter_specs();

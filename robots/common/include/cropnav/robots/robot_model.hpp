@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
+#include "cropnav/core/camera_model.hpp"
 #include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/params.hpp"
 #include "cropnav/core/plugin.hpp"
@@ -31,6 +33,9 @@ struct CameraParams {
   std::optional<double> hfov_deg;
   std::optional<int> width_px;
   std::optional<int> height_px;
+  // Lens distortion (Brown-Conrady, as a camera_info's D): the simulator renders it and the
+  // navigation undistorts the detections with it.
+  std::optional<double> k1, k2, p1, p2;
   bool mirrors_front = false;  // not a parameter: the back camera's docs say so
 
   template <class V>
@@ -47,6 +52,12 @@ struct CameraParams {
             "horizontal field of view" + absent);
     v.field("width_px", width_px, Unit{"px"}, Range{16, 8192}, "image width" + absent);
     v.field("height_px", height_px, Unit{"px"}, Range{16, 8192}, "image height" + absent);
+    v.field(
+        "k1", k1, Unit{}, Range{-1.0, 1.0},
+        "radial lens distortion k1 (Brown-Conrady, normalised coordinates; < 0 barrel)" + absent);
+    v.field("k2", k2, Unit{}, Range{-1.0, 1.0}, "radial lens distortion k2" + absent);
+    v.field("p1", p1, Unit{}, Range{-0.1, 0.1}, "tangential lens distortion p1" + absent);
+    v.field("p2", p2, Unit{}, Range{-0.1, 0.1}, "tangential lens distortion p2" + absent);
   }
 };
 
@@ -65,7 +76,7 @@ struct RobotParams {
   double max_accel_mps2 = 0.0;
   double max_yaw_accel_radps2 = 0.0;
   CameraParams front_camera;
-  CameraParams back_camera{{}, {}, {}, {}, {}, {}, true};
+  CameraParams back_camera{{}, {}, {}, {}, {}, {}, {}, {}, {}, {}, true};
   std::optional<double> caster_x_m;  // declared only by robots with casters
 
   template <class V>
@@ -124,6 +135,10 @@ inline RobotParams params_from_table(const RobotDescription& d) {
   p.front_camera.hfov_deg = hfov_deg_of(front.intrinsics);
   p.front_camera.width_px = front.intrinsics.width_px;
   p.front_camera.height_px = front.intrinsics.height_px;
+  p.front_camera.k1 = front.intrinsics.k1;
+  p.front_camera.k2 = front.intrinsics.k2;
+  p.front_camera.p1 = front.intrinsics.p1;
+  p.front_camera.p2 = front.intrinsics.p2;
   if (d.drive == DriveType::kDifferential) p.caster_x_m = d.caster_x_m;
   return p;
 }
@@ -142,6 +157,10 @@ inline CameraSetup camera_from(const CameraParams& p, const CameraSetup& front,
   c.intrinsics = CameraIntrinsics::from_hfov(p.width_px.value_or(front.intrinsics.width_px),
                                              p.height_px.value_or(front.intrinsics.height_px),
                                              hfov_deg * kDegToRad);
+  c.intrinsics.k1 = p.k1.value_or(front.intrinsics.k1);
+  c.intrinsics.k2 = p.k2.value_or(front.intrinsics.k2);
+  c.intrinsics.p1 = p.p1.value_or(front.intrinsics.p1);
+  c.intrinsics.p2 = p.p2.value_or(front.intrinsics.p2);
   return c;
 }
 
@@ -204,6 +223,14 @@ class TableRobot : public Robot {
   ParamSpecs parameters() const override { return specs_of(params_from_table(table_)); }
   void configure(const ParamSet& params) override {
     description_ = apply_params(table_, config_from(params, params_from_table(table_)));
+    for (const char* name : {"front_camera", "back_camera"}) {
+      const bool front = name[0] == 'f';
+      std::string why;
+      if (!distortion_invertible(
+              (front ? description_.front_camera : description_.back_camera).intrinsics, &why)) {
+        throw std::invalid_argument(std::string(name) + ".k1/k2: " + why);
+      }
+    }
   }
   RobotDescription describe() const override { return description_; }
   WheelCommand mix(const VelocityCommand& command) const override {
