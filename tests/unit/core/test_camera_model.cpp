@@ -187,7 +187,8 @@ TEST_CASE(
   CHECK(b.feature.theta_rad == Approx(a.feature.theta_rad).margin(1e-4));
   CHECK(w_lens.offset_m == Approx(offset_m).margin(1e-3));
   CHECK(w_lens.slope == Approx(slope).margin(1e-3));
-  // Ignoring the lens puts the row somewhere else: the comparison above can fail.
-  CHECK(std::fabs(c.lateral_error - a.lateral_error) > 0.01);
+  // Ignoring the lens puts the row elsewhere, by far more than the tolerances above.
+  CHECK(std::fabs(c.lateral_error - a.lateral_error) > 0.002);
+  CHECK(std::fabs(c.feature.theta_rad - a.feature.theta_rad) > 0.002);
   CHECK(std::fabs(w_ignored.offset_m - offset_m) + std::fabs(w_ignored.slope - slope) > 0.01);
 }

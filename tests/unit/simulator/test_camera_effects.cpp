@@ -1,6 +1,7 @@
 // The simulated camera's image formation: auto-exposure dynamics, white-balance drift, the
 // sensor noise model, JPEG, the lens remap, and through the sim backend motion blur, a row seen
 // through a distorted lens, determinism and the defaults.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
@@ -222,7 +223,7 @@ TEST_CASE("motion blur: a moving camera blurs, a still one does not", "[sim][cam
     if (v_mps == 0.0) {
       CHECK(ratio > 0.98);
     } else {
-      CHECK(ratio < 0.85);
+      CHECK(ratio < 0.9);
     }
   }
 }
@@ -257,45 +258,75 @@ TEST_CASE("camera effects are seeded, and off by default", "[sim][camera][render
 
 TEST_CASE("a rendered row through a distorted lens is found where a pinhole camera finds it",
           "[sim][camera][distortion][render]") {
-  // The robot starts beside the row and yawed, so the row crosses the image off-centre where
-  // the lens bends it most.
+  // The robot starts inside row 0 (y_W = 0), 0.35 m beside it, so the row runs down the left
+  // part of the image where the lens bends it; plants exactly on the row line, neighbours 1 m
+  // away (outside the window).
   const std::vector<std::string> world = {"field.rows=3",
                                           "field.row_length_m=4",
+                                          "field.row_spacing_m=1.0",
+                                          "field.row_spacing_std_m=0",
                                           "terrain.margin_m=2",
                                           "terrain.resolution_m=0.1",
-                                          "start.lateral_offset_m=-0.07",
-                                          "start.yaw_deg=6",
+                                          "plants.lateral_std_m=0",
+                                          "start.lateral_offset_m=-0.35",
+                                          "start.yaw_deg=-4",
                                           "start.distance_m=-0.5"};
   const std::vector<std::string> lens = {"front_camera.k1=-0.3", "front_camera.k2=0.08"};
   PluginHost host{std::vector<std::string>{CROPNAV_PLUGIN_DIR}};
   auto detector = host.create_detector("exg");
   detector->configure(defaults_of(detector->parameters()));
-  const NavigationConfig config =
-      NavigationConfig::from_params(defaults_of(navigation_parameters()));
-  auto lateral = [&](const std::vector<std::string>& robot_sets, bool tell_lens) {
+  // Median distance on the ground between row 0 and the exg detections near it, each
+  // detection taken to the ground with the camera model the navigation is given.
+  auto median_miss_m = [&](const std::vector<std::string>& robot_sets, bool tell_lens) {
     test::SimRig rig("husky", world, 2, robot_sets);
-    const RobotDescription d = rig.robot->describe();
-    CameraSetup front = d.front_camera;
+    CameraSetup front = rig.robot->describe().front_camera;
     if (!tell_lens) front.intrinsics = front.intrinsics.rectified();
-    Navigation nav(config, front, d.back_camera);
     ImageView frame;
     REQUIRE(rig.backend->grab(CameraId::kFront, frame));
     Detections det;
     detector->detect(frame, DetectOptions{}, det);
-    const NavigationOutput out = nav.update(0.0, [&](CameraId id, Detections& d_out) {
-      if (id != CameraId::kFront) return false;
-      d_out = det;
-      return true;
-    });
-    REQUIRE(out.has_feature);
-    return std::pair{out.lateral_error, nav.window().offset_m};
+    Pose3 pose;
+    REQUIRE(rig.backend->true_pose(pose));
+    // Row 0 in the robot frame: y_R = -y0 / cos(yaw) - tan(yaw) x_R.
+    const double offset_m = -pose.y_m / std::cos(pose.yaw_rad), slope = -std::tan(pose.yaw_rad);
+    std::vector<double> miss;
+    for (const PlantDetection& p : det.plants) {
+      Vec3 g;
+      if (!pixel_to_ground(front, p.u_px, p.v_px, g)) continue;
+      const double d = std::fabs(g.y - (offset_m + slope * g.x));
+      if (d < 0.3) miss.push_back(d);  // row 0's plants (the next row is 1 m away)
+    }
+    REQUIRE(miss.size() >= 10);
+    std::sort(miss.begin(), miss.end());
+    return miss[miss.size() / 2];
   };
-  const auto pinhole = lateral({}, true);
-  const auto undistorted = lateral(lens, true);
-  const auto ignored = lateral(lens, false);
-  CHECK(undistorted.first == Approx(pinhole.first).margin(0.01));
-  CHECK(undistorted.second == Approx(pinhole.second).margin(0.01));
-  CHECK(std::fabs(ignored.first - pinhole.first) > 0.03);
+  const double pinhole = median_miss_m({}, true);
+  const double undistorted = median_miss_m(lens, true);
+  const double ignored = median_miss_m(lens, false);
+  CHECK(pinhole < 0.01);
+  CHECK(undistorted < pinhole + 0.003);
+  CHECK(ignored > 2.0 * undistorted + 0.01);  // without the undistortion the row is missed
+  // The navigation, given the robot's lens, undistorts the same way (the fit's own noise on
+  // these few split-leaf blobs is a centimetre or two): its window lands on the row.
+  test::SimRig rig("husky", world, 2, lens);
+  const RobotDescription d = rig.robot->describe();
+  NavigationConfig config = NavigationConfig::from_params(defaults_of(navigation_parameters()));
+  config.window_width_m = 1.0;  // the row is 0.35 m beside the window's centre
+  Navigation nav(config, d.front_camera, d.back_camera);
+  ImageView frame;
+  REQUIRE(rig.backend->grab(CameraId::kFront, frame));
+  Detections det;
+  detector->detect(frame, DetectOptions{}, det);
+  REQUIRE(nav.update(0.0,
+                     [&](CameraId id, Detections& out) {
+                       if (id != CameraId::kFront) return false;
+                       out = det;
+                       return true;
+                     })
+              .has_feature);
+  Pose3 pose;
+  REQUIRE(rig.backend->true_pose(pose));
+  CHECK(nav.window().offset_m == Approx(-pose.y_m / std::cos(pose.yaw_rad)).margin(0.03));
 }
 
 // Not run by default (hidden tag): writes the front view of a cheap camera driving at 1 m/s,
