@@ -266,7 +266,9 @@ class SimBackend final : public Backend {
     for (const auto& c : corners) {
       // Ray of the corner in W; where it meets the ground plane under the camera (or the far
       // clip when it points above the horizon).
-      const double ray_c[3] = {(c[0] - in.cx_px) / in.fx_px, (c[1] - in.cy_px) / in.fy_px, 1.0};
+      double ray_c[3] = {(c[0] - in.cx_px) / in.fx_px, (c[1] - in.cy_px) / in.fy_px, 1.0};
+      // A barrel lens sees beyond the pinhole corners.
+      if (in.distorted()) undistort_normalised(in, ray_c[0], ray_c[1], ray_c[0], ray_c[1]);
       double ray_r[3], ray_w[3];
       for (int r = 0; r < 3; ++r) {
         ray_r[r] = 0.0;

@@ -86,8 +86,9 @@ class TruthDetector final : public Detector {
       double c[3];
       to_camera(p.x_m, p.y_m, p.z_m, c);
       if (c[2] < view_.near_clip_m || c[2] > view_.far_clip_m) continue;
-      const double u = in.cx_px + in.fx_px * c[0] / c[2];
-      const double v = in.cy_px + in.fy_px * c[1] / c[2];
+      double u = in.cx_px + in.fx_px * c[0] / c[2];
+      double v = in.cy_px + in.fy_px * c[1] / c[2];
+      if (in.distorted()) distort_pixel(in, u, v, u, v);  // where the lens puts the centre
       // Visible when the centre lies on the image (pixel centres at integers, edges at -0.5).
       if (u < -0.5 || v < -0.5 || u >= in.width_px - 0.5 || v >= in.height_px - 0.5) continue;
       // Apparent size: the projected half-extents of the leaf disc along x_W and y_W.
