@@ -329,6 +329,34 @@ TEST_CASE("a rendered row through a distorted lens is found where a pinhole came
   CHECK(nav.window().offset_m == Approx(-pose.y_m / std::cos(pose.yaw_rad)).margin(0.03));
 }
 
+TEST_CASE("auto-exposure in the backend brightens a dark view over its time constant",
+          "[sim][camera][render]") {
+  test::SimRig plain("husky", test::tiny_world(), 3);
+  test::SimRig ae("husky", test::tiny_world(), 3, {},
+                  {"camera.ae_target_level=150", "camera.ae_time_constant_s=0.3"});
+  auto mean_of = [](const ImageView& f) {
+    Image img = Image::copy_of(f);
+    return sim::mean_level(img);
+  };
+  ImageView f;
+  REQUIRE(plain.backend->grab(CameraId::kFront, f));
+  const double start = mean_of(f);
+  REQUIRE(start < 120.0);  // the plain field is darker than the target
+  REQUIRE(ae.backend->grab(CameraId::kFront, f));
+  CHECK(mean_of(f) == Approx(start).margin(0.5));  // the first frame is taken at gain 1
+  double at_tau = 0.0;
+  for (int i = 1; i <= 30; ++i) {
+    REQUIRE(ae.backend->step(0.05));
+    REQUIRE(ae.backend->grab(CameraId::kFront, f));
+    if (i == 6) at_tau = mean_of(f);  // 0.3 s
+  }
+  // Part of the way after one time constant (saturating highlights make it a little less
+  // than the 63 % of a linear scene), on target after five.
+  CHECK(at_tau > start + 0.4 * (150.0 - start));
+  CHECK(at_tau < 150.0 - 0.2 * (150.0 - start));
+  CHECK(mean_of(f) == Approx(150.0).epsilon(0.05));
+}
+
 // Not run by default (hidden tag): writes the front view of a cheap camera driving at 1 m/s,
 // and the same view with a plain camera, to $CROPNAV_CAMERA_PNG_DIR for a person to look at.
 TEST_CASE("picture: a cheap camera at 1 m/s", "[.picture]") {
