@@ -344,10 +344,11 @@ class SimBackend final : public Backend {
     terrain_max_rise_m_ *= 2.0;
     for (const Plant& p : field_->plants) {
       TruePlant t;
-      t.x_m = p.x_m;
-      t.y_m = p.y_m;
-      // The rosette's heart, where a camera sees the middle of the plant.
-      t.z_m = terrain_->height_at(p.x_m, p.y_m) + 0.3 * field_->config.height_ratio * p.radius_m;
+      // The plant's heart, where a camera sees the middle of the plant.
+      const PlantHeart heart = plant_heart(p, field_->config);
+      t.x_m = p.x_m + heart.dx_m;
+      t.y_m = p.y_m + heart.dy_m;
+      t.z_m = terrain_->height_at(p.x_m, p.y_m) + heart.dz_m;
       t.radius_m = p.radius_m;
       t.row = p.row;
       max_plant_radius_m_ = std::max(max_plant_radius_m_, p.radius_m);

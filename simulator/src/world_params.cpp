@@ -59,6 +59,51 @@ void visit_params(WorldConfig& w, V& v) {
   v.field("weeds.radius_max_m", f.weed_radius_max_m, Unit{"m"}, Range{0.003, 0.5},
           "largest weed radius");
 
+  // Species, growth stage, per-plant variation, gap runs, weed placement and shapes.
+  v.choice("crop.species", f.species,
+           {{"beet", CropSpecies::kBeet},
+            {"maize", CropSpecies::kMaize},
+            {"lettuce", CropSpecies::kLettuce}},
+           "crop species: beet (rosette of lanceolate leaves), maize (stem with alternating "
+           "strap leaves), lettuce (broad rounded cupped leaves)");
+  v.field("crop.growth_stage", f.growth_stage, Unit{}, Range{0.0, 1.5},
+          "0 seedling ... 1 closed canopy (mean leaf reach 0.6 row spacings; beyond 1 keeps "
+          "growing); sets plant radius, leaf count and maize height, replacing "
+          "plants.radius_min/max_m and plants.leaves_min/max (unset: those as given)");
+  v.field("crop.size_variation", f.size_variation, Unit{}, Range{0.0, 0.9},
+          "with crop.growth_stage: plant radius uniform in mean·(1 ± this)");
+  v.field("crop.leaves_spread", f.leaves_spread, Unit{}, Range{0, 10},
+          "with crop.growth_stage: leaf count uniform in the stage's count ± this");
+  v.field("plants.tilt_std_deg", f.tilt_std_rad, Unit{"deg"}, Range{0.0, 45.0},
+          "lean of a plant from vertical: |N(0, std)|, in a uniform direction", kDegreesAsRadians);
+  v.field("plants.yellowing", f.yellowing, Unit{}, Range{0.0, 1.0},
+          "mean yellowing of the leaves (0 healthy green ... 1 yellow), per plant "
+          "U(0.5, 1.5)·this, older leaves more");
+  v.field("plants.gap_run_probability", f.gap_run_probability, Unit{}, Range{0.0, 1.0},
+          "probability that a run of missing plants starts at a plant position");
+  v.field("plants.gap_run_min_m", f.gap_run_min_m, Unit{"m"}, Range{0.0, 50.0},
+          "shortest run of missing plants (length along the row)");
+  v.field("plants.gap_run_max_m", f.gap_run_max_m, Unit{"m"}, Range{0.0, 50.0},
+          "longest run of missing plants");
+  v.field("weeds.in_row_density_per_m2", f.weed_in_row_density_per_m2, Unit{"1/m^2"},
+          Range{0.0, 500.0}, "weeds per square metre of the band along each row centre");
+  v.field("weeds.in_row_band_m", f.weed_in_row_band_m, Unit{"m"}, Range{0.0, 1.0},
+          "half-width of that band");
+  v.field("weeds.patch_density_per_m2", f.weed_patch_density_per_m2, Unit{"1/m^2"},
+          Range{0.0, 10.0}, "weed patches per square metre of field (Thomas cluster process)");
+  v.field("weeds.patch_radius_m", f.weed_patch_radius_m, Unit{"m"}, Range{0.01, 10.0},
+          "standard deviation of a weed's offset from its patch centre (x and y)");
+  v.field("weeds.patch_weeds_mean", f.weed_patch_mean_weeds, Unit{}, Range{0.0, 1000.0},
+          "mean number of weeds per patch (Poisson)");
+  v.field("weeds.share_rosette", f.weed_share_rosette, Unit{}, Range{0.0, 1000.0},
+          "relative share of small narrow-leaved rosettes among the weeds");
+  v.field("weeds.share_grass", f.weed_share_grass, Unit{}, Range{0.0, 1000.0},
+          "relative share of grass tufts (thin arching blades)");
+  v.field("weeds.share_broadleaf", f.weed_share_broadleaf, Unit{}, Range{0.0, 1000.0},
+          "relative share of broadleaf weeds (few broad ovate leaves)");
+  v.field("weeds.share_clover", f.weed_share_clover, Unit{}, Range{0.0, 1000.0},
+          "relative share of clover (trifoliate, round leaflets)");
+
   TerrainConfig& t = w.terrain;
   v.field("terrain.amplitude_m", t.amplitude_m, Unit{"m"}, Range{0.0, 2.0},
           "peak height of the terrain noise (0 = flat)");

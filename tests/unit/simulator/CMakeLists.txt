@@ -1,8 +1,10 @@
 # Simulator tests: field generator and terrain (library level), the sim backend through its
 # plugin interface (determinism, terrain, drive), rendering against the camera model, and the
 # `cropnav render` command.
-cropnav_add_test(test_sim_field SOURCES test_field.cpp test_terrain.cpp test_image_noise.cpp
-  LIBS cropnav_sim)
+cropnav_add_test(test_sim_field SOURCES test_field.cpp test_field_growth.cpp test_terrain.cpp
+  test_image_noise.cpp LIBS cropnav_sim)
+# The plant meshes' geometry (species, weed shapes) is tested on the simulator's own header.
+target_include_directories(test_sim_field PRIVATE ${PROJECT_SOURCE_DIR}/simulator/src)
 cropnav_add_test(test_sim_backend SOURCES test_sim_backend.cpp)
 cropnav_add_test(test_sim_render SOURCES test_render.cpp LIBS cropnav_sim)
 foreach(t test_sim_backend test_sim_render)
