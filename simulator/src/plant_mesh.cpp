@@ -94,8 +94,11 @@ void append_rosette(std::vector<Vertex>& out, Aabb& box, const Plant& p, double 
                leaf_yellowing(p, inner ? 0.0 : 0.5 + 0.5 * tint_rng.uniform(), tint_rng), color);
     // A leaf pointed at both ends, arching up along its midrib with the edges folded;
     // `segments` strips along its length.
+    // Long leaves (grown plants) get more strips so their outline and arch stay smooth;
+    // leaves under 10 cm keep style.segments.
     constexpr int kMaxSegments = 8;
-    const int segments = std::min(style.segments, kMaxSegments);
+    const int extra = length < 0.1 ? 0 : length < 0.16 ? 1 : length < 0.25 ? 2 : 3;
+    const int segments = std::min(style.segments + extra, kMaxSegments);
     double rib[kMaxSegments + 1][3], left[kMaxSegments + 1][3], right[kMaxSegments + 1][3];
     for (int s = 0; s <= segments; ++s) {
       const double t = static_cast<double>(s) / segments;

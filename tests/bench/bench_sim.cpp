@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 
@@ -141,6 +142,45 @@ BENCHMARK(BM_RenderFrame)
     ->Arg(32)
     ->Arg(200)
     ->ArgName("rows")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The same frame on the default 8-row field with its crop at a growth stage (stage·100; -1:
+// unset, today's small rosettes), beet (species 0) or maize (1): bigger, leafier plants cost
+// triangles, not pixels.
+void BM_RenderFrameCanopy(benchmark::State& state) {
+  sim::FieldConfig config;
+  if (state.range(0) >= 0) config.growth_stage = static_cast<double>(state.range(0)) / 100.0;
+  if (state.range(1) == 1) config.species = sim::CropSpecies::kMaize;
+  const sim::Field field = sim::generate_field(config, 1);
+  const sim::Terrain terrain = sim::generate_terrain(sim::TerrainConfig{}, field, 1);
+  static std::unique_ptr<sim::EglContext> context = std::make_unique<sim::EglContext>("auto");
+  const auto setup_start = std::chrono::steady_clock::now();
+  sim::Renderer renderer(*context, field, terrain, sim::RenderOptions{});
+  const double setup_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - setup_start).count();
+  CameraSetup camera;
+  camera.intrinsics = CameraIntrinsics::from_hfov(640, 480, 70.0 * M_PI / 180.0);
+  // The default mount (0.7 m up, tilted 75 degrees from the vertical), along row 3.
+  const double y = field.rows[3].lateral_m;
+  const double T[16] = {1, 0, 0, 10.0, 0, 1, 0, y, 0, 0, 1, 0, 0, 0, 0, 1};
+  Image image;
+  for (auto _ : state) {
+    renderer.render_camera(camera, T, 1.0, image);
+    benchmark::DoNotOptimize(image.pixels.data());
+  }
+  state.counters["setup_ms"] = setup_s * 1e3;
+  state.counters["chunks_drawn"] = renderer.last_stats().chunks_drawn;
+  state.counters["triangles"] = static_cast<double>(renderer.last_stats().triangles_drawn);
+  state.counters["plants"] = static_cast<double>(field.plants.size());
+}
+BENCHMARK(BM_RenderFrameCanopy)
+    ->Args({-1, 0})
+    ->Args({30, 0})
+    ->Args({100, 0})
+    ->Args({50, 1})
+    ->Args({100, 1})
+    ->ArgNames({"stage", "maize"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
