@@ -146,12 +146,16 @@ BENCHMARK(BM_RenderFrame)
     ->UseRealTime();
 
 // The same frame on the default 8-row field with its crop at a growth stage (stage·100; -1:
-// unset, today's small rosettes), beet (species 0) or maize (1): bigger, leafier plants cost
-// triangles, not pixels.
+// unset, today's small rosettes), beet (maize = 0) or maize (1), default in-row gaps (gap_cm 0)
+// or wider ones: a closed canopy costs triangles and overdraw.
 void BM_RenderFrameCanopy(benchmark::State& state) {
   sim::FieldConfig config;
   if (state.range(0) >= 0) config.growth_stage = static_cast<double>(state.range(0)) / 100.0;
   if (state.range(1) == 1) config.species = sim::CropSpecies::kMaize;
+  if (state.range(2) > 0) {  // in-row gaps from gap_cm to gap_cm + 4 cm (default 5-15 cm)
+    config.gap_min_m = static_cast<double>(state.range(2)) / 100.0;
+    config.gap_max_m = config.gap_min_m + 0.04;
+  }
   const sim::Field field = sim::generate_field(config, 1);
   const sim::Terrain terrain = sim::generate_terrain(sim::TerrainConfig{}, field, 1);
   static std::unique_ptr<sim::EglContext> context = std::make_unique<sim::EglContext>("auto");
@@ -175,12 +179,14 @@ void BM_RenderFrameCanopy(benchmark::State& state) {
   state.counters["plants"] = static_cast<double>(field.plants.size());
 }
 BENCHMARK(BM_RenderFrameCanopy)
-    ->Args({-1, 0})
-    ->Args({30, 0})
-    ->Args({100, 0})
-    ->Args({50, 1})
-    ->Args({100, 1})
-    ->ArgNames({"stage", "maize"})
+    ->Args({-1, 0, 0})
+    ->Args({30, 0, 0})
+    ->Args({100, 0, 0})
+    ->Args({100, 0, 18})
+    ->Args({50, 1, 0})
+    ->Args({100, 1, 0})
+    ->Args({100, 1, 16})
+    ->ArgNames({"stage", "maize", "gap_cm"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
