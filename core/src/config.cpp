@@ -605,6 +605,43 @@ ParamSpecs specs_checked(const Plugin& plugin, const RawPluginSection& raw,
   }
 }
 
+// Where `world.KEY` was set: the value's location in the file, include or --set that gave it;
+// null when the scenario leaves it at its default.
+const Node* find_world_key(const Node& root, const std::string& key) {
+  const Node* node = root.find("world");
+  for (const std::string& part : split_path(key)) {
+    if (node == nullptr || node->kind != Node::Kind::kMap) return nullptr;
+    node = node->find(part);
+  }
+  return node;
+}
+
+// The backend's cross-key rules on the world, each reported where the user can fix it: at the
+// blamed key if the scenario sets it, else at the first related key it sets, else at the
+// scenario file (every key involved left at its default).
+void check_world(const Backend& backend, const RobotDescription& robot, const ParamSet& world,
+                 const Node& root, const RawPluginSection& raw, const std::string& scenario_file) {
+  std::vector<ParamIssue> issues;
+  try {
+    issues = backend.validate_world(world, robot);
+  } catch (const std::exception& e) {
+    fail(raw.plugin_loc, "backend",
+         "plugin '" + raw.plugin + "' failed to check the world: " + e.what());
+  }
+  if (issues.empty()) return;
+  std::string message;
+  for (const ParamIssue& issue : issues) {
+    const Node* where = find_world_key(root, issue.key);
+    for (std::size_t i = 0; where == nullptr && i < issue.related_keys.size(); ++i) {
+      where = find_world_key(root, issue.related_keys[i]);
+    }
+    const Location loc = where ? where->loc : Location{scenario_file, 0, 0};
+    if (!message.empty()) message += "\n";
+    message += located_message(loc, "world." + issue.key, issue.what);
+  }
+  throw ConfigError(message);
+}
+
 void emit_plugin_section(YAML::Emitter& out, const std::string& name, const PluginSection& section,
                          const ParamSpecs& specs) {
   out << YAML::Key << name << YAML::Value << YAML::BeginMap;
@@ -704,6 +741,14 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
     }
     scenario.detector_plugin->attach_simulator(*scenario.backend_plugin);
   }
+  RobotDescription robot_description;
+  try {
+    robot_description = scenario.robot_plugin->describe();
+  } catch (const std::exception& e) {
+    fail(robot.plugin_loc, "robot",
+         "plugin '" + robot.plugin + "' failed to describe the robot: " + e.what());
+  }
+  check_world(*scenario.backend_plugin, robot_description, scenario.world, root, backend, path);
 
   YAML::Emitter out;
   out << YAML::BeginMap;

@@ -16,6 +16,7 @@
 #include "cropnav/simulator/rng.hpp"
 #include "cropnav/simulator/terrain.hpp"
 #include "cropnav/simulator/world_params.hpp"
+#include "world_validation.hpp"
 
 namespace {
 
@@ -43,9 +44,16 @@ class SimBackend final : public Backend {
     render_options_.near_clip_m = c.near_clip_m;
     render_options_.far_clip_m = c.far_clip_m;
     render_ = c.render;
+    memory_limit_bytes_ =
+        c.memory_limit_mb > 0.0 ? c.memory_limit_mb * 1e6 : default_memory_limit_bytes();
     if (render_options_.near_clip_m >= render_options_.far_clip_m) {
       throw std::invalid_argument("sim backend: near_clip_m must be below far_clip_m");
     }
+  }
+
+  std::vector<ParamIssue> validate_world(const ParamSet& world,
+                                         const RobotDescription& robot) const override {
+    return sim::validate_world(world_config_from(world), robot, render_, memory_limit_bytes_);
   }
 
   void start(const Robot& robot, const ParamSet& world, std::uint64_t seed) override {
@@ -369,6 +377,7 @@ class SimBackend final : public Backend {
   double exposure_std_ = 0.0;
   double image_noise_std_ = 0.0;
   bool render_ = true;
+  double memory_limit_bytes_ = 0.0;  // world memory estimate above this: refused at load
 
   const Robot* robot_ = nullptr;
   RobotDescription description_;

@@ -118,6 +118,9 @@ void visit_params(SimBackendConfig& c, V& v) {
   v.field("render", c.render,
           "render the cameras; false: no EGL at all, grab() gives a uniform grey frame (for the "
           "simulation-only truth detector)");
+  v.field("memory_limit_mb", c.memory_limit_mb, Unit{"MB"}, Range{0.0, 1e9},
+          "refuse at load a world estimated to need more memory than this (plants, weeds, "
+          "terrain grid, render meshes); 0: half the machine's physical memory");
 }
 
 const ParamSpecs& world_parameter_specs() {

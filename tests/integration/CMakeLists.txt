@@ -18,3 +18,8 @@ endif()
 
 # --- sweeps on Slurm (issue 15): a real one-node cluster started by a CTest fixture ----------
 add_subdirectory(slurm)
+
+# --- reliability (issue 16): `cropnav check` refuses what `run` would, with the location -----
+cropnav_add_test(test_check_world SOURCES test_check_world.cpp)
+add_dependencies(test_check_world cropnav cropnav_backend_sim cropnav_detector_exg
+                 cropnav_controller_ibvs cropnav_robot_husky cropnav_robot_bonnbot)

@@ -5,6 +5,7 @@
 #include <boost/config.hpp>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "cropnav/core/params.hpp"
 #include "cropnav/core/types.hpp"
@@ -14,7 +15,7 @@ namespace cropnav {
 class StopToken;  // cropnav/core/run_loop.hpp
 
 /// Bumped whenever an interface below or a type in types.hpp/params.hpp changes layout.
-constexpr std::uint32_t kAbiVersion = 2;
+constexpr std::uint32_t kAbiVersion = 3;
 #define CROPNAV_CORE_VERSION "0.1.0"
 
 #define CROPNAV_STRINGIFY_(x) #x
@@ -132,12 +133,31 @@ struct TrueView {
   std::vector<TruePlant> plants;  // at least every plant the camera can see (a superset)
 };
 
+/// A world that its keys' own ranges allow but that the backend could not build or drive: two
+/// keys that contradict each other, a robot that does not fit the rows, too much memory.
+struct ParamIssue {
+  /// The `world` key to blame, dotted as in world_parameters() ("plants.gap_min_m").
+  std::string key;
+  /// What is wrong, with the numbers, e.g. "0.2 m exceeds plants.gap_max_m (0.15 m)".
+  std::string what;
+  /// Other keys the rule reads: the host points at the first of `key`, then these, that the
+  /// scenario sets (a rule broken by a default is located where the user changed something).
+  std::vector<std::string> related_keys;
+};
+
 /// Produces camera frames and consumes velocity commands: a simulator or real hardware.
 class BOOST_SYMBOL_VISIBLE Backend : public Plugin {
  public:
   ~Backend() override;
   /// Keys of the scenario's `world` section this backend understands (none by default).
   virtual ParamSpecs world_parameters() const { return {}; }
+  /// The rules across keys (and against the robot that will drive) that start() would enforce,
+  /// so loading a scenario (`cropnav check` as much as `run`) refuses what start() would.
+  /// Called after configure() with the validated world (defaults filled in); empty: none.
+  virtual std::vector<ParamIssue> validate_world(const ParamSet& /*world*/,
+                                                 const RobotDescription& /*robot*/) const {
+    return {};
+  }
   /// Called once after configure(). `robot` is the robot plugin itself (for its description
   /// and drive mixing); it outlives the backend.
   virtual void start(const Robot& robot, const ParamSet& world, std::uint64_t seed) = 0;

@@ -52,6 +52,8 @@ struct SimBackendConfig {
   double near_clip_m = 0.03;
   double far_clip_m = 30.0;
   bool render = true;  // false: no EGL, uniform frames (render-free mode)
+  // Load-time refusal of worlds estimated to need more memory; 0: half the physical memory.
+  double memory_limit_mb = 0.0;
 };
 SimBackendConfig sim_backend_config_from(const ParamSet& params);
 const ParamSpecs& backend_parameter_specs();
