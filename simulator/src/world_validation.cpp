@@ -10,16 +10,17 @@
 namespace cropnav::sim {
 namespace {
 
-// Per-part costs, measured with /usr/bin/time on `cropnav run` (Mesa llvmpipe): a 20-row field
-// of 100 m and of 1 km, with 0.1 m and 0.01 m plant gaps, rendering and not; the differences
-// give the cost per plant and per terrain grid point.
+// Per-part costs, measured with /usr/bin/time on `cropnav run` (Mesa llvmpipe): 20 rows of
+// 100 m and of 1 km, plant gaps 0.1 m and 0.01 m, rendering and not; the differences give the
+// cost per plant and per terrain grid point (an estimate 0-35 % above the peaks measured).
 constexpr double kBytesPerPlant = 140.0;               // field, ground truth, true_view index
-constexpr double kRenderBytesPerPlant = 70.0;          // the renderer's copy and chunk membership
-constexpr double kBytesPerTerrainPoint = 28.0;         // heights, Bullet heightfield
-constexpr double kRenderBytesPerTerrainPoint = 150.0;  // render mesh (vertices, indices)
-constexpr double kBytesPerPlantBody = 1000.0;          // Bullet cylinder body, plants.collide
-constexpr double kFixedBytes = 80e6;                   // process, plugins, Bullet world, robot
-constexpr double kRenderFixedBytes = 70e6;             // Mesa, framebuffers, shaders
+constexpr double kRenderBytesPerPlant = 70.0;          // the renderer's copy, chunk membership
+constexpr double kBytesPerTerrainPoint = 12.0;         // heights, Bullet heightfield
+constexpr double kRenderBytesPerTerrainPoint = 112.0;  // render mesh (vertices, indices)
+// 2e5 colliding plants had reached 4.3 GB (and 8 CPU minutes) before the run got going.
+constexpr double kBytesPerPlantBody = 20000.0;
+constexpr double kFixedBytes = 80e6;        // process, plugins, Bullet world, robot
+constexpr double kRenderFixedBytes = 70e6;  // Mesa, framebuffers, shaders
 // Plant meshes (plant_mesh.cpp): 8 triangles per leaf plus an 8-sided hub, three 36-byte
 // vertices per triangle; weeds have 6 to 10 leaves. The renderer keeps up to 128 chunks of
 // 1 m x 1 m resident (renderer.cpp).

@@ -142,10 +142,10 @@ TEST_CASE("check: a row spacing the robot's wheels do not fit is refused with th
                   "0.250 m");
   require_refused(cropnav("check " + kWorlds + "tiny.yaml --set world.field.row_spacing_m=0.25"),
                   "this robot needs a row spacing of at least 0.363 m");
-  // Eight rows 10 cm apart: row 2 lies under the wheels.
+  // Eight rows 10 cm apart: row 3 lies under the wheels.
   require_refused(
       cropnav("check " + kWorlds + "paper_test_field.yaml --set world.field.row_spacing_m=0.1"),
-      "over row 2 at 0.200 m");
+      "over row 3 at 0.300 m");
   // Between rows 1 and 2 the wheels are clear again (a robot may straddle several rows).
   CHECK(cropnav("check " + kWorlds + "paper_test_field.yaml --set world.field.row_spacing_m=0.2")
             .exit_code == 0);
