@@ -21,3 +21,8 @@ add_subdirectory(slurm)
 
 # --- sweep report (issue 15): rendered by a real headless chromium -------------------------
 add_subdirectory(report)
+
+# --- reliability (issue 16): `cropnav check` refuses what `run` would, with the location -----
+cropnav_add_test(test_check_world SOURCES test_check_world.cpp)
+add_dependencies(test_check_world cropnav cropnav_backend_sim cropnav_detector_exg
+                 cropnav_controller_ibvs cropnav_robot_husky cropnav_robot_bonnbot)

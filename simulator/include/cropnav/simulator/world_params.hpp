@@ -96,6 +96,8 @@ struct SimBackendConfig {
   double far_clip_m = 30.0;
   bool render = true;  // false: no EGL, uniform frames (render-free mode)
   CameraEffectsConfig camera;
+  // Load-time refusal of worlds estimated to need more memory; 0: half the physical memory.
+  double memory_limit_mb = 0.0;
 };
 SimBackendConfig sim_backend_config_from(const ParamSet& params);
 const ParamSpecs& backend_parameter_specs();
