@@ -12,7 +12,8 @@ add_library(cropnav_sim STATIC
   src/egl_context.cpp
   src/renderer.cpp
   src/plant_mesh.cpp
-  src/image_noise.cpp)
+  src/image_noise.cpp
+  src/sensor_faults.cpp)
 target_include_directories(cropnav_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(cropnav_sim
   PUBLIC cropnav::core

@@ -343,6 +343,12 @@ const std::vector<MetricSpec> kSchema = {
      false, SummaryRow::kWhenNonZero, CROPNAV_COUNT(commands_sanitized)},
     {"ticks_without_control", "ticks without valid control", "", MetricType::kCount, 0, false,
      false, SummaryRow::kWhenNonZero, CROPNAV_COUNT(ticks_without_control)},
+    {"stale_frames", "stale frames refused", "", MetricType::kCount, 0, false, false,
+     SummaryRow::kWhenNonZero, CROPNAV_COUNT(stale_frames)},
+    {"missing_frames", "grabs without a frame", "", MetricType::kCount, 0, false, false,
+     SummaryRow::kWhenNonZero, CROPNAV_COUNT(missing_frames)},
+    {"ticks_without_frame", "ticks without a fresh frame", "", MetricType::kCount, 0, false, false,
+     SummaryRow::kWhenNonZero, CROPNAV_COUNT(ticks_without_frame)},
 };
 #undef CROPNAV_REAL
 #undef CROPNAV_COUNT

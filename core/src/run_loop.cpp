@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <exception>
 #include <limits>
 #include <memory>
+#include <sstream>
 
 namespace cropnav {
 
@@ -30,6 +32,10 @@ const char* to_string(StopCode code) {
       return "interrupted";
     case StopCode::kPluginError:
       return "plugin_error";
+    case StopCode::kCameraLost:
+      return "camera_lost";
+    case StopCode::kStalled:
+      return "stalled";
   }
   return "unknown";
 }
@@ -83,7 +89,12 @@ class RunLoop {
         limiter_(CommandLimits::of(robot_, nav_config_.max_curvature_per_m)),
         dt_s_(1.0 / sc.run.get_double("control_rate_hz")),
         max_time_s_(sc.run.get_double("max_sim_time_s")),
-        margin_m_(sc.run.get_double("field_margin_m")) {}
+        margin_m_(sc.run.get_double("field_margin_m")),
+        frame_max_age_s_(sc.run.get_double("frame_max_age_s")),
+        frame_hold_s_(sc.run.get_double("frame_hold_s")),
+        camera_lost_s_(sc.run.get_double("camera_lost_s")),
+        stall_time_s_(sc.run.get_double("stall_time_s")),
+        stall_progress_min_(sc.run.get_double("stall_progress_min")) {}
 
   void run() {
     const auto wall_start = std::chrono::steady_clock::now();
@@ -129,6 +140,7 @@ class RunLoop {
     result_.record.has_truth = truth != nullptr;
     field_ = field_box(truth);
     t0_s_ = backend_.now_s();
+    last_observation_s_ = t0_s_;
     source_ = [this](CameraId camera, Detections& out) { return detect(camera, out); };
     for (RunObserver* observer : observers_) observer->on_start(sc_, backend_);
   }
@@ -136,7 +148,22 @@ class RunLoop {
   bool detect(CameraId camera, Detections& out) {
     out.clear();
     ImageView frame;
-    if (!backend_.grab(camera, frame)) return false;
+    if (!backend_.grab(camera, frame)) {
+      ++result_.counters.missing_frames;
+      frame_missed_ = true;
+      return false;
+    }
+    // Only a fresh frame is an observation: not too old, and not one this camera gave before
+    // (a dropped frame or a stuck driver hands out the last one again).
+    FrameStamp& last = frame_stamps_[camera == CameraId::kFront ? 0 : 1];
+    const double age_s = backend_.now_s() - frame.stamp_s;
+    if (!std::isfinite(frame.stamp_s) || age_s > frame_max_age_s_ ||
+        (last.valid && frame.stamp_s <= last.stamp_s)) {
+      ++result_.counters.stale_frames;
+      frame_missed_ = true;
+      return false;
+    }
+    last = FrameStamp{true, frame.stamp_s};
     DetectOptions options;
     // The observers that want frames draw the vegetation mask (key frames, video).
     options.want_mask = std::any_of(observers_.begin(), observers_.end(),
@@ -154,7 +181,29 @@ class RunLoop {
       return stop(StopCode::kInterrupted, "interrupted");
     const double t_s = backend_.now_s();
     if (t_s - t0_s_ >= max_time_s_) return stop(StopCode::kTimeLimit, "time limit");
-    const NavigationOutput o = nav_.update(t_s, source_);
+    // A tick on which a camera the navigation asked for had no fresh frame is undone: the
+    // navigation would take the missing frame for an empty one (a row end, a lost row).
+    const Navigation nav_before = nav_;
+    const FrameStamp stamps_before[2] = {frame_stamps_[0], frame_stamps_[1]};
+    frame_missed_ = false;
+    NavigationOutput o = nav_.update(t_s, source_);
+    const bool observed = !frame_missed_;
+    if (observed) {
+      last_observation_s_ = t_s;
+      last_output_ = o;
+    } else {
+      nav_ = nav_before;
+      frame_stamps_[0] = stamps_before[0];
+      frame_stamps_[1] = stamps_before[1];
+      ++result_.counters.ticks_without_frame;
+      o = blind_output();
+      if (t_s - last_observation_s_ >= camera_lost_s_) {
+        std::ostringstream what;
+        what << "camera lost: no fresh " << to_string(nav_.camera()) << " camera frame for "
+             << t_s - last_observation_s_ << " s";
+        return stop(StopCode::kCameraLost, what.str());
+      }
+    }
     TrajectorySample sample = pose_sample(t_s);
     sample.state = o.state;
     sample.camera = o.camera;
@@ -163,11 +212,19 @@ class RunLoop {
       notify_tick(t_s, o, VelocityCommand{}, true);
       return stop_from_navigation();
     }
-    const VelocityCommand command = limiter_.limit(wanted_command(t_s, o), dt_s_);
+    VelocityCommand wanted;
+    if (observed) {
+      wanted = wanted_command(t_s, o);
+      last_wanted_ = wanted;
+    } else if (t_s - last_observation_s_ <= frame_hold_s_) {
+      // A frame or two missing: keep going as commanded (the window moves by dead reckoning).
+      wanted = last_wanted_;
+    }  // else: brake to a halt and wait for the camera
+    const VelocityCommand command = limiter_.limit(wanted, dt_s_);
     backend_.command(command);
     sample.v_mps = command.v_mps;
     sample.omega_radps = command.omega_radps;
-    sample.has_feature = o.has_feature;
+    sample.has_feature = observed && o.has_feature;
     sample.e_x = o.lateral_error;
     sample.e_theta_rad = o.feature.theta_rad;
     sample.crops_in_window = o.crops_in_window;
@@ -180,9 +237,48 @@ class RunLoop {
         field_.outside_by(sample.x_m, sample.y_m) > margin_m_) {
       return stop(StopCode::kLeftField, "robot left the field");
     }
+    if (stalled(sample, command)) {
+      std::ostringstream what;
+      what << "stalled: " << stall_true_m_ << " m travelled of " << stall_commanded_m_
+           << " m commanded in " << stall_time_s_ << " s";
+      return stop(StopCode::kStalled, what.str());
+    }
     if (!backend_.step(dt_s_))
       return stop(StopCode::kBackendStopped, "backend stopped: " + backend_.why());
     return true;
+  }
+
+  /// What the loop shows for a tick without a fresh frame: the last decision, no feature.
+  NavigationOutput blind_output() const {
+    NavigationOutput o = last_output_;
+    o.state = nav_.state();
+    o.camera = nav_.camera();
+    o.has_feature = o.servo = false;
+    o.reset_controller = false;
+    return o;
+  }
+
+  /// Simulation only (true poses): commanded to drive, the robot hardly moved over the last
+  /// stall_time_s (a stuck wheel, mud). Path lengths, not displacement: a reversal at a row
+  /// end moves the robot back to where it was.
+  bool stalled(const TrajectorySample& sample, const VelocityCommand& command) {
+    if (stall_progress_min_ <= 0.0 || !std::isfinite(sample.x_m)) return false;
+    // Cumulative distances: true travel up to this sample, commanded up to the last tick.
+    StallPoint p{sample.t_s, sample.x_m, sample.y_m, 0.0, 0.0, std::fabs(command.v_mps)};
+    if (!stall_window_.empty()) {
+      const StallPoint& b = stall_window_.back();
+      p.true_m = b.true_m + std::hypot(p.x_m - b.x_m, p.y_m - b.y_m);
+      p.commanded_m = b.commanded_m + b.speed_mps * dt_s_;
+    }
+    stall_window_.push_back(p);
+    while (stall_window_.size() > 1 && stall_window_[1].t_s <= p.t_s - stall_time_s_)
+      stall_window_.pop_front();
+    const StallPoint& a = stall_window_.front();
+    if (p.t_s - a.t_s < stall_time_s_ - 1e-9) return false;
+    stall_commanded_m_ = p.commanded_m - a.commanded_m;
+    stall_true_m_ = p.true_m - a.true_m;
+    // Below a few centimetres commanded (braking, waiting) there is nothing to judge.
+    return stall_commanded_m_ > 0.1 && stall_true_m_ < stall_progress_min_ * stall_commanded_m_;
   }
 
   TrajectorySample pose_sample(double t_s) const {
@@ -281,6 +377,21 @@ class RunLoop {
   Navigation nav_;
   CommandLimiter limiter_;
   const double dt_s_, max_time_s_, margin_m_;
+  const double frame_max_age_s_, frame_hold_s_, camera_lost_s_, stall_time_s_, stall_progress_min_;
+  struct FrameStamp {
+    bool valid = false;
+    double stamp_s = 0.0;
+  };
+  FrameStamp frame_stamps_[2];  // the last frame used, per camera
+  bool frame_missed_ = false;   // this tick asked for a camera without a fresh frame
+  double last_observation_s_ = 0.0;
+  NavigationOutput last_output_;
+  VelocityCommand last_wanted_;
+  struct StallPoint {
+    double t_s, x_m, y_m, true_m, commanded_m, speed_mps;
+  };
+  std::deque<StallPoint> stall_window_;
+  double stall_true_m_ = 0.0, stall_commanded_m_ = 0.0;
   FieldBox field_;
   bool started_ = false;
   double t0_s_ = 0.0;
@@ -308,6 +419,9 @@ void evaluate(const Backend& backend, RunResult& result) {
   m.stop_code = to_string(result.stop.code);
   m.commands_sanitized = result.counters.commands_sanitized;
   m.ticks_without_control = result.counters.ticks_without_control;
+  m.stale_frames = result.counters.stale_frames;
+  m.missing_frames = result.counters.missing_frames;
+  m.ticks_without_frame = result.counters.ticks_without_frame;
   result.metrics = m;
 }
 

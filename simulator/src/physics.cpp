@@ -16,6 +16,28 @@ namespace {
 constexpr int kGroupTerrain = 1 << 0;
 constexpr int kGroupBody = 1 << 1;
 constexpr int kGroupAll = -1;
+
+// Per-contact ground friction: Bullet calls this for every contact point it adds or refreshes
+// on a body flagged CF_CUSTOM_MATERIAL_CALLBACK (the ground when it has patches), so it works
+// the same on the plane and on every height-field triangle.
+bool patch_friction(btManifoldPoint& cp, const btCollisionObjectWrapper* a, int, int,
+                    const btCollisionObjectWrapper* b, int, int) {
+  for (const btCollisionObjectWrapper* w : {a, b}) {
+    const btCollisionObject* object = w->getCollisionObject();
+    if (!(object->getCollisionFlags() & btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK)) continue;
+    const auto* patches = static_cast<const std::vector<FrictionPatch>*>(object->getUserPointer());
+    if (!patches) continue;
+    const btVector3 at = 0.5 * (cp.getPositionWorldOnA() + cp.getPositionWorldOnB());
+    for (const FrictionPatch& p : *patches) {
+      const double dx = at.x() - p.x_m, dy = at.y() - p.y_m;
+      if (dx * dx + dy * dy <= p.radius_m * p.radius_m) {
+        cp.m_combinedFriction = static_cast<btScalar>(p.friction);
+        break;
+      }
+    }
+  }
+  return true;
+}
 }  // namespace
 
 struct PhysicsWorld::Impl {
@@ -36,6 +58,7 @@ struct PhysicsWorld::Impl {
   double com_x_m = 0.0;                  // x of the chassis centre of mass in R
   std::unique_ptr<btCollisionShape> chassis_box;  // child of the compound chassis shape
   WheelCommand wheels;
+  int blocked_side = -1;  // set_blocked_wheel()
 
   btRigidBody* add_body(std::unique_ptr<btCollisionShape> shape, double mass_kg,
                         const btTransform& pose, double friction, int group = kGroupBody,
@@ -68,13 +91,15 @@ PhysicsWorld::PhysicsWorld(const Terrain& terrain, const Field& field, const Rob
   m.world->setGravity(btVector3(0, 0, -9.81));
   m.world->getSolverInfo().m_numIterations = options.solver_iterations;
 
+  btRigidBody* ground_body = nullptr;
   if (terrain.max_height_m == terrain.min_height_m) {
     // Flat ground: a plane touches the wheels exactly like the flat height map would, at a
     // fraction of the cost (no triangles to visit).
     btTransform plane_pose;
     plane_pose.setIdentity();
-    m.add_body(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), terrain.min_height_m), 0.0,
-               plane_pose, 1.0, kGroupTerrain, kGroupAll);
+    ground_body =
+        m.add_body(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), terrain.min_height_m),
+                   0.0, plane_pose, 1.0, kGroupTerrain, kGroupAll);
   } else {
     // Terrain: Bullet centres the heightfield on its AABB, so the body sits at the grid centre
     // and at the middle of the height range.
@@ -88,7 +113,13 @@ PhysicsWorld::PhysicsWorld(const Terrain& terrain, const Field& field, const Rob
     ground_pose.setOrigin(btVector3(terrain.x0_m + 0.5 * (terrain.nx - 1) * terrain.resolution_m,
                                     terrain.y0_m + 0.5 * (terrain.ny - 1) * terrain.resolution_m,
                                     0.5 * (min_h + max_h)));
-    m.add_body(std::move(ground), 0.0, ground_pose, 1.0, kGroupTerrain, kGroupAll);
+    ground_body = m.add_body(std::move(ground), 0.0, ground_pose, 1.0, kGroupTerrain, kGroupAll);
+  }
+  if (!m.options.friction_patches.empty()) {
+    gContactAddedCallback = patch_friction;
+    ground_body->setUserPointer(&m.options.friction_patches);
+    ground_body->setCollisionFlags(ground_body->getCollisionFlags() |
+                                   btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
   }
 
   if (options.plants_collide) {
@@ -197,6 +228,15 @@ void PhysicsWorld::set_wheel_speeds(const WheelCommand& wheels) {
   // rotation about +y rolls the wheel forward.
   for (auto* h : m.left_motors) h->enableAngularMotor(true, -wheels.left_radps, impulse);
   for (auto* h : m.right_motors) h->enableAngularMotor(true, -wheels.right_radps, impulse);
+  if (m.blocked_side == 0 && !m.left_motors.empty())
+    m.left_motors.front()->enableAngularMotor(true, 0.0, impulse);
+  if (m.blocked_side == 1 && !m.right_motors.empty())
+    m.right_motors.front()->enableAngularMotor(true, 0.0, impulse);
+}
+
+void PhysicsWorld::set_blocked_wheel(int side) {
+  impl_->blocked_side = side;
+  set_wheel_speeds(impl_->wheels);
 }
 
 void PhysicsWorld::step() {

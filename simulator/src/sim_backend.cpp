@@ -14,6 +14,7 @@
 #include "cropnav/simulator/physics.hpp"
 #include "cropnav/simulator/renderer.hpp"
 #include "cropnav/simulator/rng.hpp"
+#include "cropnav/simulator/sensor_faults.hpp"
 #include "cropnav/simulator/terrain.hpp"
 #include "cropnav/simulator/world_params.hpp"
 
@@ -61,6 +62,7 @@ class SimBackend final : public Backend {
     ground_truth_ = field_->ground_truth();
     terrain_ = std::make_unique<Terrain>(generate_terrain(config.terrain, *field_, seed));
     physics_options_.plants_collide = config.plants_collide;
+    start_faults(config.faults, seed);
 
     const StartConfig& s = config.start;
     if (s.row >= static_cast<int>(field_->rows.size())) {
@@ -92,6 +94,7 @@ class SimBackend final : public Backend {
     target_ = current_ = VelocityCommand{};
     integral_v_ = integral_w_ = 0.0;
     frame_step_[0] = frame_step_[1] = -1;
+    expose();
     image_rng_ = std::make_unique<Rng>(stream_seed(seed, "image"));
     noise_.reset();
     if (image_noise_std_ > 0.0) noise_ = std::make_unique<ImageNoise>(image_noise_std_);
@@ -121,8 +124,30 @@ class SimBackend final : public Backend {
     if (!physics_ || (render_ && !renderer_) || stopped_) return false;
     const int k = camera == CameraId::kFront ? 0 : 1;
     try {
-      if (frame_step_[k] != steps_) {
+      // Which exposure this camera delivers now (the present unless faults.* delay, drop or
+      // freeze frames).
+      long exposure = steps_;
+      double stamp_s = time_s_;
+      const double* T_exposure = nullptr;
+      if (delivery_.active()) {
+        const FrameDelivery::Delivery d = delivery_.deliver(k, time_s_);
+        if (d.kind == FrameDelivery::Kind::kNone) return false;
+        if (d.kind == FrameDelivery::Kind::kBlack) {
+          frame = black_frame(k, d.stamp_s);
+          return true;
+        }
+        if (black_[k] && !render_) {
+          frames_[k].pixels.assign(frames_[k].pixels.size(), 128);
+        }
+        black_[k] = false;
+        exposure = d.exposure;
+        stamp_s = d.stamp_s;
+        std::copy(d.T_world_robot, d.T_world_robot + 16, exposure_T_);
+        T_exposure = exposure_T_;
+      }
+      if (frame_step_[k] != exposure) {
         physics_->robot_transform(frame_T_[k]);
+        if (T_exposure) std::copy(T_exposure, T_exposure + 16, frame_T_[k]);
         if (render_) {
           const double gain =
               exposure_std_ > 0.0 ? std::exp(exposure_std_ * image_rng_->normal()) : 1.0;
@@ -133,10 +158,10 @@ class SimBackend final : public Backend {
             noise_->apply(frames_[k], rng);
           }
         }
-        frame_step_[k] = steps_;
+        frame_step_[k] = exposure;
       }
       // A step shorter than a physics step leaves the picture as it is, not its time.
-      frames_[k].stamp_s = time_s_;
+      frames_[k].stamp_s = stamp_s;
     } catch (const std::exception& e) {
       why_ = std::string("rendering failed: ") + e.what();
       return false;
@@ -147,10 +172,12 @@ class SimBackend final : public Backend {
 
   void command(const VelocityCommand& command) override {
     // A non-finite command would poison the physics: treat it as "stop".
-    if (std::isfinite(command.v_mps) && std::isfinite(command.omega_radps)) {
-      target_ = command;
+    VelocityCommand safe;
+    if (std::isfinite(command.v_mps) && std::isfinite(command.omega_radps)) safe = command;
+    if (command_latency_s_ > 0.0) {
+      command_delay_.push(time_s_, safe);
     } else {
-      target_ = VelocityCommand{};
+      target_ = safe;
     }
   }
 
@@ -167,6 +194,7 @@ class SimBackend final : public Backend {
         static_cast<long>(std::floor(time_s_ * physics_options_.rate_hz + 1e-6));
     const double h = physics_->step_s();
     while (steps_ < target_steps) {
+      apply_actuator_faults(steps_ * h);
       // The wheel-speed controller: body command ramped within the acceleration limits, then
       // the robot's own mixing, then the motors (torque-limited hinge motors).
       current_.v_mps = approach(current_.v_mps, target_.v_mps, description_.max_accel_mps2 * h);
@@ -189,6 +217,8 @@ class SimBackend final : public Backend {
       physics_->step();
       ++steps_;
     }
+    ++exposures_;
+    expose();
     const Pose3 p = physics_->robot_pose();
     if (!terrain_->contains(p.x_m, p.y_m, 0.5)) {
       why_ = "the robot left the terrain at (" + std::to_string(p.x_m) + ", " +
@@ -206,6 +236,7 @@ class SimBackend final : public Backend {
 
   void stop() override {
     target_ = current_ = VelocityCommand{};
+    command_delay_.clear();
     integral_v_ = integral_w_ = 0.0;
     if (physics_) physics_->set_wheel_speeds(WheelCommand{});
     stopped_ = true;
@@ -313,6 +344,52 @@ class SimBackend final : public Backend {
   }
 
  private:
+  // faults.*: the frame delivery, the command delay, the stuck wheel and the slippery ground
+  // (before the physics world is built).
+  void start_faults(const FaultsConfig& faults, std::uint64_t seed) {
+    delivery_ = FrameDelivery(faults, seed);
+    exposures_ = 0;
+    command_latency_s_ = faults.command_latency_s;
+    command_delay_ = CommandDelay(command_latency_s_);
+    stuck_side_ = faults.stuck_wheel == FaultsConfig::Wheel::kNone
+                      ? -1
+                      : (faults.stuck_wheel == FaultsConfig::Wheel::kLeft ? 0 : 1);
+    stuck_from_s_ = faults.stuck_wheel_from_s;
+    stuck_applied_ = false;
+    physics_options_.friction_patches = place_friction_patches(faults, *field_, seed);
+  }
+
+  // A camera exposure now (a no-op unless frame faults are on).
+  void expose() {
+    if (!delivery_.active()) return;
+    double T[16];
+    physics_->robot_transform(T);
+    delivery_.expose(exposures_, time_s_, T);
+  }
+
+  // Before the physics step starting at t_s: the delayed command, the stuck wheel.
+  void apply_actuator_faults(double t_s) {
+    if (command_latency_s_ > 0.0) target_ = command_delay_.at(t_s, target_);
+    if (stuck_side_ >= 0 && !stuck_applied_ && t_s >= stuck_from_s_ - 1e-9) {
+      physics_->set_blocked_wheel(stuck_side_);
+      stuck_applied_ = true;
+    }
+  }
+
+  // A black frame (blackout) of camera k, stamped at its exposure.
+  ImageView black_frame(int k, double stamp_s) {
+    const CameraIntrinsics& in =
+        description_.camera(k == 0 ? CameraId::kFront : CameraId::kBack).intrinsics;
+    frames_[k].width = in.width_px;
+    frames_[k].height = in.height_px;
+    frames_[k].format = PixelFormat::kRgb8;
+    frames_[k].pixels.assign(static_cast<std::size_t>(in.width_px) * in.height_px * 3, 0);
+    frames_[k].stamp_s = stamp_s;
+    frame_step_[k] = -1;  // no truth behind it; the next image is rendered again
+    black_[k] = true;
+    return frames_[k].view();
+  }
+
   // The plants with their height, sorted into square cells (for true_view), once per start.
   void index_plants() {
     true_plants_.clear();
@@ -395,6 +472,15 @@ class SimBackend final : public Backend {
   VelocityCommand target_, current_;
   Image frames_[2], overview_;
   long frame_step_[2] = {-1, -1};
+  FrameDelivery delivery_;
+  long exposures_ = 0;  // step() calls since start: the exposure index of the frame faults
+  double exposure_T_[16] = {};
+  bool black_[2] = {false, false};
+  double command_latency_s_ = 0.0;
+  CommandDelay command_delay_;
+  int stuck_side_ = -1;
+  double stuck_from_s_ = 0.0;
+  bool stuck_applied_ = false;
   std::string why_;
   bool stopped_ = true;
 };

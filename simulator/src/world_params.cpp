@@ -90,6 +90,48 @@ void visit_params(WorldConfig& w, V& v) {
   v.field("light.sun_azimuth_deg", l.sun_azimuth_deg, Unit{"deg"}, Range{0.0, 360.0},
           "sun azimuth from +x (east), counter-clockwise");
   v.field("light.ambient", l.ambient, Unit{}, Range{0.0, 1.0}, "ambient share of the lighting");
+
+  // Sensor and actuator faults (world, not backend.params: like the field they are a condition
+  // of the scenario, swept and included with it, and seeded from the run seed).
+  FaultsConfig& x = w.faults;
+  v.choice("faults.cameras", x.cameras,
+           {{"both", FaultsConfig::Cameras::kBoth},
+            {"front", FaultsConfig::Cameras::kFront},
+            {"back", FaultsConfig::Cameras::kBack}},
+           "cameras the frame faults act on");
+  v.field("faults.frame_latency_s", x.frame_latency_s, Unit{"s"}, Range{0.0, 2.0},
+          "a frame is delivered this long after its exposure (stamped at the exposure)");
+  v.field("faults.frame_drop_probability", x.frame_drop_probability, Unit{}, Range{0.0, 0.95},
+          "probability that a frame is never delivered (grab gives the previous one again)");
+  v.field("faults.freeze_from_s", x.freeze_from_s, Unit{"s"}, Range{0.0, 1e6},
+          "from this time the camera delivers its last frame again, same image and stamp "
+          "(a stuck driver); absent: never");
+  v.field("faults.freeze_duration_s", x.freeze_duration_s, Unit{"s"}, Range{0.0, 1e6},
+          "how long the frame stays frozen (0: for good)");
+  v.field("faults.blackout_from_s", x.blackout_from_s, Unit{"s"}, Range{0.0, 1e6},
+          "start of a camera blackout; absent: none");
+  v.field("faults.blackout_duration_s", x.blackout_duration_s, Unit{"s"}, Range{0.0, 1e6},
+          "length of the blackout");
+  v.choice("faults.blackout", x.blackout,
+           {{"none", FaultsConfig::Blackout::kNone}, {"black", FaultsConfig::Blackout::kBlack}},
+           "during the blackout: no frame at all (grab fails), or black frames");
+  v.field("faults.camera_dead", x.camera_dead,
+          "the cameras of faults.cameras fail at start and never deliver a frame");
+  v.field("faults.command_latency_s", x.command_latency_s, Unit{"s"}, Range{0.0, 2.0},
+          "a velocity command reaches the wheels this long after it was sent");
+  v.choice("faults.stuck_wheel", x.stuck_wheel,
+           {{"none", FaultsConfig::Wheel::kNone},
+            {"left", FaultsConfig::Wheel::kLeft},
+            {"right", FaultsConfig::Wheel::kRight}},
+           "side whose first (front) wheel's motor holds zero speed, at its torque limit");
+  v.field("faults.stuck_wheel_from_s", x.stuck_wheel_from_s, Unit{"s"}, Range{0.0, 1e6},
+          "time from which the wheel is stuck");
+  v.field("faults.low_friction_patches", x.low_friction_patches, Unit{}, Range{0, 1000},
+          "round low-friction patches (mud, wet clay) placed at random over the rows");
+  v.field("faults.patch_radius_m", x.patch_radius_m, Unit{"m"}, Range{0.05, 20.0},
+          "radius of each low-friction patch");
+  v.field("faults.patch_friction", x.patch_friction, Unit{}, Range{0.0, 2.0},
+          "wheel-ground friction coefficient inside a patch");
 }
 
 template <class V>

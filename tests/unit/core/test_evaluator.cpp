@@ -165,7 +165,8 @@ TEST_CASE("evaluator: metrics.json has exactly the schema's keys, in its order",
       "mean_dist_cm",     "std_dist_cm",        "missed_crops_per_row",
       "maneuver_space_m", "omega_rms_radps",    "omega_jerk_rms_radps2",
       "path_length_m",    "sim_time_s",         "wall_time_s",
-      "real_time_factor", "commands_sanitized", "ticks_without_control"};
+      "real_time_factor", "commands_sanitized", "ticks_without_control",
+      "stale_frames",     "missing_frames",     "ticks_without_frame"};
   CHECK(keys == expected);
   std::vector<std::string> schema_keys;
   for (const MetricSpec& spec : run_metric_schema()) schema_keys.push_back(spec.key);
@@ -173,7 +174,8 @@ TEST_CASE("evaluator: metrics.json has exactly the schema's keys, in its order",
   CHECK(json.find("\"completed\": true") != std::string::npos);
   CHECK(json.find("field \\\"done\\\"") != std::string::npos);
   CHECK(json.find("\"stop_code\": \"field_done\"") != std::string::npos);
-  CHECK(json.find("\"ticks_without_control\": 7\n}") != std::string::npos);
+  CHECK(json.find("\"ticks_without_control\": 7,\n") != std::string::npos);
+  CHECK(json.find("\"ticks_without_frame\": 0\n}") != std::string::npos);
 }
 
 TEST_CASE("evaluator: the metric schema formats values for people", "[evaluator]") {

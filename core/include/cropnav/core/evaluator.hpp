@@ -27,6 +27,9 @@ struct RunMetrics {
   std::string stop_code;          // to_string(StopCode) of run_loop.hpp, e.g. "field_done"
   int commands_sanitized = 0;     // non-finite command components replaced by the limiter
   int ticks_without_control = 0;  // ticks on which the controller had no valid control
+  int stale_frames = 0;           // frames the run loop refused: too old or already used
+  int missing_frames = 0;         // grabs that gave no frame at all
+  int ticks_without_frame = 0;    // ticks without a fresh observation (held or halted)
   int rows_total = 0;
   int rows_visited = 0;
   double visited_pct = 0.0;
@@ -96,7 +99,8 @@ struct MetricSpec {
 /// Every metrics.json key, in file order: completed, stop_reason, stop_code, rows_total,
 /// rows_visited, visited_pct, mean_dist_cm, std_dist_cm, missed_crops_per_row,
 /// maneuver_space_m, omega_rms_radps, omega_jerk_rms_radps2, path_length_m, sim_time_s,
-/// wall_time_s, real_time_factor, commands_sanitized, ticks_without_control.
+/// wall_time_s, real_time_factor, commands_sanitized, ticks_without_control, stale_frames,
+/// missing_frames, ticks_without_frame.
 const std::vector<MetricSpec>& run_metric_schema();
 
 /// The schema entry of `key`, or nullptr.

@@ -5,6 +5,12 @@
 //
 //   backend.grab ─▶ detector.detect ─▶ navigation.update ─▶ controller.compute
 //      ─▶ CommandLimiter ─▶ backend.command ─▶ observers.on_tick ─▶ backend.step
+//
+// Frames are observations only when fresh: stamped no longer ago than run.frame_max_age_s and
+// newer than the last frame used from that camera. A tick on which the navigation asked for a
+// camera without a fresh frame is undone (the navigation's state is restored, the controller is
+// not called): the robot keeps the last command for run.frame_hold_s, then brakes and waits, and
+// after run.camera_lost_s stops with kCameraLost.
 #pragma once
 
 #include <atomic>
@@ -29,9 +35,11 @@ enum class StopCode : int {
   kBackendStopped = 5,  // the backend could not go on (end of a bag, ROS master lost, ...)
   kInterrupted = 6,     // SIGINT/SIGTERM or another stop request from the host
   kPluginError = 7,     // a plugin threw mid-run
+  kCameraLost = 8,      // no fresh camera frame for run.camera_lost_s
+  kStalled = 9,         // commanded to drive, the robot hardly moved for run.stall_time_s
 };
 /// "field_done", "no_further_row", "row_lost", "time_limit", "left_field", "backend_stopped",
-/// "interrupted", "plugin_error": the `stop_code` of metrics.json.
+/// "interrupted", "plugin_error", "camera_lost", "stalled": the `stop_code` of metrics.json.
 const char* to_string(StopCode code);
 
 struct StopReason {
@@ -99,6 +107,9 @@ struct RunCounters {
   int ticks = 0;
   int commands_sanitized = 0;     // non-finite command components replaced by a safe value
   int ticks_without_control = 0;  // the controller reported no valid control
+  int stale_frames = 0;           // grabbed frames that were too old or already used
+  int missing_frames = 0;         // grabs that gave no frame
+  int ticks_without_frame = 0;    // ticks without a fresh observation (last command or halt)
 };
 
 struct RunResult {

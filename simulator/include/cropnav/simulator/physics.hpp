@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <vector>
 
 #include "cropnav/core/types.hpp"
 #include "cropnav/simulator/field.hpp"
@@ -10,10 +11,17 @@
 
 namespace cropnav::sim {
 
+/// A round patch of ground with its own wheel friction (mud, wet clay).
+struct FrictionPatch {
+  double x_m = 0.0, y_m = 0.0, radius_m = 0.0, friction = 0.0;
+};
+
 struct PhysicsOptions {
   double rate_hz = 240.0;
   int solver_iterations = 20;
   bool plants_collide = false;
+  /// Ground contacts inside a patch use its friction instead of wheel x ground.
+  std::vector<FrictionPatch> friction_patches;
 };
 
 class PhysicsWorld {
@@ -27,6 +35,9 @@ class PhysicsWorld {
 
   /// Wheel speed targets for the motors (held until changed).
   void set_wheel_speeds(const WheelCommand& wheels);
+  /// Blocks the first (front) wheel of a side (0 left, 1 right; -1: none): its motor then
+  /// holds zero speed at its torque limit, whatever set_wheel_speeds() asks.
+  void set_blocked_wheel(int side);
   /// One fixed step of 1 / rate_hz.
   void step();
   double step_s() const;

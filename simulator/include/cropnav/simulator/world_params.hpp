@@ -3,6 +3,7 @@
 // defaults of the structs' member initialisers.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "cropnav/core/params.hpp"
@@ -28,6 +29,37 @@ struct LightConfig {
 };
 LightConfig light_config_from(const ParamSet& world);
 
+/// Sensor and actuator faults: `faults.*` keys of the world, all off by default. Times are on
+/// the backend clock (0 when the run starts); an absent `*_from_s` leaves that fault off.
+struct FaultsConfig {
+  enum class Cameras { kBoth, kFront, kBack };
+  enum class Blackout { kNone, kBlack };  // no frames at all, or black frames with stamps
+  enum class Wheel { kNone, kLeft, kRight };
+  Cameras cameras = Cameras::kBoth;  // the cameras the frame faults below act on
+  double frame_latency_s = 0.0;
+  double frame_drop_probability = 0.0;
+  std::optional<double> freeze_from_s;
+  double freeze_duration_s = 0.0;  // 0: frozen for good
+  std::optional<double> blackout_from_s;
+  double blackout_duration_s = 1.0;
+  Blackout blackout = Blackout::kNone;
+  bool camera_dead = false;  // the cameras above never deliver a frame
+  double command_latency_s = 0.0;
+  Wheel stuck_wheel = Wheel::kNone;
+  double stuck_wheel_from_s = 0.0;
+  int low_friction_patches = 0;
+  double patch_radius_m = 0.5;
+  double patch_friction = 0.05;
+
+  bool frames_faulty() const {
+    return frame_latency_s > 0.0 || frame_drop_probability > 0.0 || freeze_from_s ||
+           blackout_from_s || camera_dead;
+  }
+  bool acts_on(int camera_index) const {
+    return cameras == Cameras::kBoth || (camera_index == 0) == (cameras == Cameras::kFront);
+  }
+};
+
 /// The whole `world` section.
 struct WorldConfig {
   FieldConfig field;  // field.*, plants.*, weeds.*
@@ -35,6 +67,7 @@ struct WorldConfig {
   TerrainConfig terrain;
   StartConfig start;
   LightConfig light;
+  FaultsConfig faults;
 };
 /// From a world ParamSet validated against world_parameter_specs().
 WorldConfig world_config_from(const ParamSet& world);
