@@ -151,6 +151,7 @@ class RunLoop {
     if (!backend_.grab(camera, frame)) {
       ++result_.counters.missing_frames;
       frame_missed_ = true;
+      missed_camera_ = camera;
       return false;
     }
     // Only a fresh frame is an observation: not too old, and not one this camera gave before
@@ -161,6 +162,7 @@ class RunLoop {
         (last.valid && frame.stamp_s <= last.stamp_s)) {
       ++result_.counters.stale_frames;
       frame_missed_ = true;
+      missed_camera_ = camera;
       return false;
     }
     last = FrameStamp{true, frame.stamp_s};
@@ -183,8 +185,8 @@ class RunLoop {
     if (t_s - t0_s_ >= max_time_s_) return stop(StopCode::kTimeLimit, "time limit");
     // A tick on which a camera the navigation asked for had no fresh frame is undone: the
     // navigation would take the missing frame for an empty one (a row end, a lost row).
+    // The frames it did get stay used: a frame is an observation once at most.
     const Navigation nav_before = nav_;
-    const FrameStamp stamps_before[2] = {frame_stamps_[0], frame_stamps_[1]};
     frame_missed_ = false;
     NavigationOutput o = nav_.update(t_s, source_);
     const bool observed = !frame_missed_;
@@ -193,13 +195,11 @@ class RunLoop {
       last_output_ = o;
     } else {
       nav_ = nav_before;
-      frame_stamps_[0] = stamps_before[0];
-      frame_stamps_[1] = stamps_before[1];
       ++result_.counters.ticks_without_frame;
       o = blind_output();
       if (t_s - last_observation_s_ >= camera_lost_s_) {
         std::ostringstream what;
-        what << "camera lost: no fresh " << to_string(nav_.camera()) << " camera frame for "
+        what << "camera lost: no fresh " << to_string(missed_camera_) << " camera frame for "
              << t_s - last_observation_s_ << " s";
         return stop(StopCode::kCameraLost, what.str());
       }
@@ -384,6 +384,7 @@ class RunLoop {
   };
   FrameStamp frame_stamps_[2];  // the last frame used, per camera
   bool frame_missed_ = false;   // this tick asked for a camera without a fresh frame
+  CameraId missed_camera_ = CameraId::kFront;
   double last_observation_s_ = 0.0;
   NavigationOutput last_output_;
   VelocityCommand last_wanted_;

@@ -349,6 +349,7 @@ class SimBackend final : public Backend {
   void start_faults(const FaultsConfig& faults, std::uint64_t seed) {
     delivery_ = FrameDelivery(faults, seed);
     exposures_ = 0;
+    black_[0] = black_[1] = false;
     command_latency_s_ = faults.command_latency_s;
     command_delay_ = CommandDelay(command_latency_s_);
     stuck_side_ = faults.stuck_wheel == FaultsConfig::Wheel::kNone

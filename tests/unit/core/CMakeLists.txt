@@ -8,7 +8,8 @@ target_compile_definitions(cropnav_core_tests PRIVATE
   CROPNAV_CORE_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 # The run loop (run_field) and its command limiter, on the kinematic field of tests/support.
-cropnav_add_test(cropnav_run_loop_tests SOURCES test_command_limiter.cpp test_run_loop.cpp)
+cropnav_add_test(cropnav_run_loop_tests SOURCES test_command_limiter.cpp test_run_loop.cpp
+  test_run_loop_frames.cpp)
 add_dependencies(cropnav_run_loop_tests cropnav_controller_ibvs)
 
 # The navigation engineer's tests (navigation scheme, evaluator) live in their own list.
