@@ -10,6 +10,11 @@ cropnav_add_test(test_experiments SOURCES test_experiments.cpp)
 add_dependencies(test_experiments cropnav cropnav_backend_sim cropnav_detector_exg
                  cropnav_controller_ibvs cropnav_robot_husky)
 
+# --- sensor and actuator faults: each worlds/stress/faults_*.yaml on the tiny field ------------
+cropnav_add_test(test_faults SOURCES test_faults.cpp)
+add_dependencies(test_faults cropnav cropnav_backend_sim cropnav_detector_exg
+                 cropnav_controller_ibvs cropnav_robot_husky cropnav_robot_bonnbot)
+
 # --- issue 7 (ros1 backend, bag recording and replay): real rosmaster on loopback -----------
 # CROPNAV_HAVE_ROS1 is set by plugins/ros1 when Debian's ROS 1 packages are installed.
 if(CROPNAV_HAVE_ROS1 AND TARGET cropnav_backend_ros1)

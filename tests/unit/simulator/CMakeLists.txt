@@ -4,6 +4,8 @@
 cropnav_add_test(test_sim_field SOURCES test_field.cpp test_terrain.cpp test_image_noise.cpp
   LIBS cropnav_sim)
 cropnav_add_test(test_sim_backend SOURCES test_sim_backend.cpp)
+# Sensor and actuator fault models (frame delivery, command latency, friction patches).
+cropnav_add_test(test_sim_faults SOURCES test_sensor_faults.cpp LIBS cropnav_sim)
 cropnav_add_test(test_sim_render SOURCES test_render.cpp LIBS cropnav_sim)
 foreach(t test_sim_backend test_sim_render)
   add_dependencies(${t} cropnav_backend_sim cropnav_robot_husky cropnav_robot_bonnbot)
