@@ -6,6 +6,8 @@ cropnav_add_test(test_sim_field SOURCES test_field.cpp test_field_growth.cpp tes
 # The plant meshes' geometry (species, weed shapes) is tested on the simulator's own header.
 target_include_directories(test_sim_field PRIVATE ${PROJECT_SOURCE_DIR}/simulator/src)
 cropnav_add_test(test_sim_backend SOURCES test_sim_backend.cpp)
+# Sensor and actuator fault models (frame delivery, command latency, friction patches).
+cropnav_add_test(test_sim_faults SOURCES test_sensor_faults.cpp LIBS cropnav_sim)
 cropnav_add_test(test_sim_render SOURCES test_render.cpp LIBS cropnav_sim)
 # Sun, sky, cast shadows and the ground's appearance, at the library level.
 cropnav_add_test(test_sim_shadows SOURCES test_shadows.cpp LIBS cropnav_sim)
