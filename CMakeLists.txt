@@ -18,6 +18,8 @@ endif()
 
 option(CROPNAV_BUILD_TESTS "Build the test suite" ON)
 option(CROPNAV_BUILD_BENCH "Build the benchmarks" ON)
+# Sanitizers (CROPNAV_SANITIZE) and libFuzzer targets (CROPNAV_FUZZ): before any target.
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/sanitizers.cmake)
 
 include(GNUInstallDirs)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -66,4 +68,7 @@ add_subdirectory(core/cli)
 if(CROPNAV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(CROPNAV_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
