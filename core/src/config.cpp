@@ -30,23 +30,35 @@ namespace fs = std::filesystem;
 
 using Location = SourceLocation;  // file or "--set KEY=VALUE", line and column
 
+struct MapEntry;
+
 struct Node {
   enum class Kind { kNull, kScalar, kMap, kSeq } kind = Kind::kNull;
   std::string scalar;
   bool quoted = false;  // a quoted scalar is always a string
-  std::vector<std::pair<std::string, Node>> map;
+  std::vector<MapEntry> map;
   std::vector<Node> seq;
   Location loc;      // of the value
   Location key_loc;  // of the key that holds this value (for maps' children)
 
-  Node* find(const std::string& key) {
-    for (auto& [k, v] : map) {
-      if (k == key) return &v;
-    }
-    return nullptr;
-  }
+  Node* find(const std::string& key);
   const Node* find(const std::string& key) const { return const_cast<Node*>(this)->find(key); }
 };
+
+// A map entry as a class of its own, not std::pair<std::string, Node>: clang with libstdc++
+// instantiates that pair's constructor traits while Node is still incomplete and fails.
+struct MapEntry {
+  MapEntry(std::string key, Node value) : first(std::move(key)), second(std::move(value)) {}
+  std::string first;
+  Node second;
+};
+
+Node* Node::find(const std::string& key) {
+  for (auto& [k, v] : map) {
+    if (k == key) return &v;
+  }
+  return nullptr;
+}
 
 const char* kind_text(const Node& node) {
   switch (node.kind) {

@@ -12,7 +12,7 @@ endfunction()
 
 set(CROPNAV_FUZZERS "")
 cropnav_add_fuzzer(fuzz_flat_json cropnav::tools)
-cropnav_add_fuzzer(fuzz_crbd cropnav::tools)
+cropnav_add_fuzzer(fuzz_crbd cropnav::tools ${OpenCV_LIBS})  # crbd.hpp draws with OpenCV
 cropnav_add_fuzzer(fuzz_sweep cropnav::tools)
 cropnav_add_fuzzer(fuzz_scenario cropnav::core)
 target_compile_definitions(fuzz_scenario PRIVATE CROPNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

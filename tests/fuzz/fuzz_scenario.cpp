@@ -4,8 +4,11 @@
 // may include `inc.yaml`, `include/husky.yaml`, `tiny.yaml`... The real plugins of the build
 // tree are created and configured. A ConfigError or PluginError is the expected refusal; any
 // other exception or a crash is a finding.
+#include <dlfcn.h>
+
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
@@ -39,6 +42,22 @@ const fs::path& scenario_dir() {
 }
 
 }  // namespace
+
+// libFuzzer keeps pointers to every loaded library's coverage counters: a plugin unloaded when
+// its scenario is destroyed would leave them dangling. Loading each plugin once with
+// RTLD_NODELETE first keeps them mapped (the host's own dlopen then gets the same library).
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  const fs::path plugins =
+      fs::canonical("/proc/self/exe").parent_path().parent_path() / "lib" / "cropnav";
+  for (const auto& entry : fs::directory_iterator(plugins)) {
+    if (entry.path().extension() == ".so" &&
+        !dlopen(entry.path().c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE)) {
+      std::fprintf(stderr, "fuzz_scenario: %s\n", dlerror());
+      std::abort();
+    }
+  }
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const cropnav::PluginHost host;
