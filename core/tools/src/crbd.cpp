@@ -108,10 +108,14 @@ bool read_crp(const std::string& path, int width, int height, CrbdGroundTruth& g
     std::istringstream fields(line);
     double c = 0.0, d = 0.0;
     std::string rest;
-    // d below half a pixel is not a row spacing (and would make the row count explode).
+    // d below half a pixel is not a row spacing (and would make the row count explode); an
+    // offset or spacing beyond ten image widths describes no row in the image, and would
+    // overflow the integer row indices the scoring derives from c / d.
+    const double limit_px = 10.0 * std::max(width, 1);
     if (!(fields >> c >> d) || (fields >> rest) || !std::isfinite(c) || !std::isfinite(d) ||
-        d < 0.5) {
-      error = "line " + std::to_string(line_no) + ": expected 'c<TAB>d' with d >= 0.5 px";
+        d < 0.5 || d > limit_px || std::abs(c) > limit_px) {
+      error = "line " + std::to_string(line_no) +
+              ": expected 'c<TAB>d' with |c| <= 10 x width and 0.5 <= d <= 10 x width px";
       return false;
     }
     gt.c.push_back(c);

@@ -74,6 +74,11 @@ TEST_CASE("read_crp reads CRLF ground truth and names a bad line", "[crbd]") {
   CHECK(error.find("line 4") != std::string::npos);
   CHECK_FALSE(read_crp(write_crp("zero.crp", "1.0\t0.1").string(), kW, kH, bad, error));
   CHECK(error.find("line 4") != std::string::npos);
+  // Offsets or spacings far outside the image (they overflowed the scoring's row indices).
+  for (const char* far : {"-2.6e117\t60", "1.0\t1e300", "3201\t60", "1.0\t3201"}) {
+    CHECK_FALSE(read_crp(write_crp("far.crp", far).string(), kW, kH, bad, error));
+    CHECK(error.find("line 4") != std::string::npos);
+  }
   CHECK_FALSE(read_crp("/nonexistent/x.crp", kW, kH, bad, error));
   CHECK(error.find("missing") != std::string::npos);
   // More lines than image rows.
