@@ -15,12 +15,14 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <unordered_set>
 
 #include "cropnav/core/host.hpp"
 #include "cropnav/core/source_location.hpp"
+#include "cropnav/core/yaml_documents.hpp"
 #include "param_yaml.hpp"
 
 namespace cropnav {
@@ -207,20 +209,20 @@ std::string read_scenario_text(const std::string& path) {
 
 Node parse_file(const std::string& path, ConvertBudget& budget) {
   const std::string text = read_scenario_text(path);
-  std::vector<YAML::Node> documents;
+  YAML::Node yaml;
+  std::optional<YAML::Mark> second_document;
   try {
-    documents = YAML::LoadAll(text);
+    yaml = load_first_yaml_document(text, second_document);
   } catch (const YAML::DeepRecursion& e) {
     fail(mark_location(path, e.mark), "",
          "nested too deeply (more than " + std::to_string(e.depth()) + " levels)");
   } catch (const YAML::Exception& e) {
     fail(mark_location(path, e.mark), "", "YAML syntax error: " + e.msg);
   }
-  if (documents.size() > 1) {
-    fail(mark_location(path, documents[1].Mark()), "",
+  if (second_document) {
+    fail(mark_location(path, *second_document), "",
          "more than one YAML document (a second '---'); a scenario is one document");
   }
-  YAML::Node yaml = documents.empty() ? YAML::Node() : documents[0];
   Node root = convert(yaml, path, budget);
   if (root.kind == Node::Kind::kNull) {
     root.kind = Node::Kind::kMap;  // an empty file: every required section will be missing

@@ -5,12 +5,15 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <iomanip>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "cropnav/core/source_location.hpp"
 #include "cropnav/core/text_format.hpp"
+#include "cropnav/core/yaml_documents.hpp"
 #include "cropnav/tools/files.hpp"
 #include "cropnav/tools/sweep.hpp"
 
@@ -213,12 +216,16 @@ SweepSpec load_sweep(const fs::path& path) {
   }
   YAML::Node root;
   try {
-    const std::vector<YAML::Node> documents = YAML::LoadAllFromFile(r.file);
-    if (documents.size() > 1) {
-      throw_config_error(mark_location(r.file, documents[1].Mark()), "",
+    std::ifstream in(r.file, std::ios::binary);
+    if (!in) throw YAML::BadFile(r.file);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::optional<YAML::Mark> second_document;
+    root = load_first_yaml_document(text.str(), second_document);
+    if (second_document) {
+      throw_config_error(mark_location(r.file, *second_document), "",
                          "more than one YAML document (a second '---'); a sweep is one document");
     }
-    if (!documents.empty()) root = documents[0];
   } catch (const YAML::BadFile&) {
     throw_config_error(whole, "", "can not be read");
   } catch (const YAML::Exception& e) {

@@ -68,6 +68,9 @@ TEST_CASE("tools: sweep files: the grid's size is bounded", "[tools][sweep][limi
 TEST_CASE("tools: sweep files: one document of a regular file", "[tools][sweep][limits]") {
   CHECK_THAT(load_error("scenario: a.yaml\n---\nseeds: [1]\n"),
              Catch::Contains("sweep.yaml:3:1: more than one YAML document"));
+  // yaml-cpp 0.7's LoadAll looped forever, allocating, on this stream (found by fuzz_sweep).
+  CHECK_THAT(load_error(",&N"),
+             Catch::Contains("sweep.yaml:1:1: YAML syntax error: unexpected ','"));
   const fs::path fifo = scratch("fifo") / "sweep.fifo";
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   CHECK_THAT(load_error_of(fifo), Catch::Contains("sweep.fifo: not a regular file"));
