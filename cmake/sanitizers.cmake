@@ -30,5 +30,18 @@ if(CROPNAV_SANITIZE)
   foreach(kind EXE SHARED MODULE)
     string(APPEND CMAKE_${kind}_LINKER_FLAGS " -fsanitize=${CROPNAV_SANITIZE}")
   endforeach()
+  # Executables keep every library mapped until exit (tests/sanitizers/keep_loaded.c), so leak
+  # reports name the library and the suppressions can match it.
+  set(CROPNAV_KEEP_LOADED_OBJECT ${CMAKE_BINARY_DIR}/cropnav_keep_loaded.o)
+  execute_process(
+    COMMAND ${CMAKE_C_COMPILER} -c -fPIC ${CMAKE_CURRENT_LIST_DIR}/../tests/sanitizers/keep_loaded.c
+            -o ${CROPNAV_KEEP_LOADED_OBJECT}
+    RESULT_VARIABLE keep_loaded_result)
+  if(NOT keep_loaded_result EQUAL 0)
+    message(FATAL_ERROR "cannot compile tests/sanitizers/keep_loaded.c")
+  endif()
+  if(NOT CROPNAV_FUZZ)  # the fuzzers keep their plugins with RTLD_NODELETE themselves
+    string(APPEND CMAKE_EXE_LINKER_FLAGS " ${CROPNAV_KEEP_LOADED_OBJECT}")
+  endif()
   message(STATUS "cropnav: sanitizers ${CROPNAV_SANITIZE}")
 endif()
