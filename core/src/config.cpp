@@ -15,12 +15,14 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <unordered_set>
 
 #include "cropnav/core/host.hpp"
 #include "cropnav/core/source_location.hpp"
+#include "cropnav/core/yaml_documents.hpp"
 #include "param_yaml.hpp"
 
 namespace cropnav {
@@ -30,23 +32,35 @@ namespace fs = std::filesystem;
 
 using Location = SourceLocation;  // file or "--set KEY=VALUE", line and column
 
+struct MapEntry;
+
 struct Node {
   enum class Kind { kNull, kScalar, kMap, kSeq } kind = Kind::kNull;
   std::string scalar;
   bool quoted = false;  // a quoted scalar is always a string
-  std::vector<std::pair<std::string, Node>> map;
+  std::vector<MapEntry> map;
   std::vector<Node> seq;
   Location loc;      // of the value
   Location key_loc;  // of the key that holds this value (for maps' children)
 
-  Node* find(const std::string& key) {
-    for (auto& [k, v] : map) {
-      if (k == key) return &v;
-    }
-    return nullptr;
-  }
+  Node* find(const std::string& key);
   const Node* find(const std::string& key) const { return const_cast<Node*>(this)->find(key); }
 };
+
+// A map entry as a class of its own, not std::pair<std::string, Node>: clang with libstdc++
+// instantiates that pair's constructor traits while Node is still incomplete and fails.
+struct MapEntry {
+  MapEntry(std::string key, Node value) : first(std::move(key)), second(std::move(value)) {}
+  std::string first;
+  Node second;
+};
+
+Node* Node::find(const std::string& key) {
+  for (auto& [k, v] : map) {
+    if (k == key) return &v;
+  }
+  return nullptr;
+}
 
 const char* kind_text(const Node& node) {
   switch (node.kind) {
@@ -195,20 +209,20 @@ std::string read_scenario_text(const std::string& path) {
 
 Node parse_file(const std::string& path, ConvertBudget& budget) {
   const std::string text = read_scenario_text(path);
-  std::vector<YAML::Node> documents;
+  YAML::Node yaml;
+  std::optional<YAML::Mark> second_document;
   try {
-    documents = YAML::LoadAll(text);
+    yaml = load_first_yaml_document(text, second_document);
   } catch (const YAML::DeepRecursion& e) {
     fail(mark_location(path, e.mark), "",
          "nested too deeply (more than " + std::to_string(e.depth()) + " levels)");
   } catch (const YAML::Exception& e) {
     fail(mark_location(path, e.mark), "", "YAML syntax error: " + e.msg);
   }
-  if (documents.size() > 1) {
-    fail(mark_location(path, documents[1].Mark()), "",
+  if (second_document) {
+    fail(mark_location(path, *second_document), "",
          "more than one YAML document (a second '---'); a scenario is one document");
   }
-  YAML::Node yaml = documents.empty() ? YAML::Node() : documents[0];
   Node root = convert(yaml, path, budget);
   if (root.kind == Node::Kind::kNull) {
     root.kind = Node::Kind::kMap;  // an empty file: every required section will be missing
