@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cropnav/core/host.hpp"
+#include "cropnav/tools/files.hpp"
 
 namespace po = boost::program_options;
 
@@ -65,6 +66,9 @@ int run_guarded(const std::string& command, const std::function<int()>& body) {
   } catch (const ConfigError& e) {
     std::cerr << "cropnav " << command << ": error: " << e.what() << "\n";
     return kExitUsage;
+  } catch (const tools::OutputError& e) {
+    std::cerr << "cropnav " << command << ": error: " << e.what() << "\n";
+    return kExitOutputLost;
   } catch (const PluginError& e) {
     std::cerr << "cropnav " << command << ": error: " << e.what() << "\n";
     return kExitRuntime;

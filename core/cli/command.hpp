@@ -15,6 +15,9 @@ namespace cropnav::cli {
 constexpr int kExitOk = 0;       // success
 constexpr int kExitRuntime = 1;  // the job ran and failed (field not completed, I/O error, ...)
 constexpr int kExitUsage = 2;    // bad command line or configuration
+/// An output could not be written (disk full, I/O error, folder gone): the job's results are
+/// incomplete, whatever else happened. Each file lost is named on stderr.
+constexpr int kExitOutputLost = 3;
 
 /// args: everything after the command name. Return the exit code.
 using CommandFn = std::function<int(const std::vector<std::string>& args)>;
@@ -72,7 +75,8 @@ struct ScenarioOptions {
 /// kExitRuntime for a stop requested without one.
 int exit_code_for_interrupt(const StopToken& token);
 
-/// Runs body, turning ConfigError into exit 2 and PluginError / other exceptions into exit 1,
+/// Runs body, turning ConfigError into exit 2, tools::OutputError into exit 3 and PluginError /
+/// other exceptions into exit 1,
 /// each with a one-line "cropnav COMMAND: error: ..." on stderr.
 int run_guarded(const std::string& command, const std::function<int()>& body);
 

@@ -3,10 +3,12 @@
 
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "command.hpp"
 #include "cropnav/core/evaluator.hpp"
 #include "cropnav/tools/files.hpp"
+#include "cropnav/tools/gnuplot.hpp"
 #include "cropnav/tools/nav_overlay.hpp"
 #include "cropnav/tools/progress_line.hpp"
 #include "cropnav/tools/run_outputs.hpp"
@@ -32,30 +34,55 @@ FieldRun run_field_with_outputs(const Scenario& sc, const FieldRunOptions& optio
 
   StopToken token;
   FieldRun run;
+  std::vector<std::string> lost;  // "cannot write 'FILE': why" of each output lost
+  std::string warnings;
   {
     const tools::StopOnSignals signals(token);
     RunControl control;
     control.stop = &token;
     run.result = run_field(sc, observers, control);
-    tools::write_run_outputs(out_dir, options.scenario_label, sc.run.get_int("seed"), run.result);
+    std::string imagery_errors = imagery.finish();
+    if (!imagery_errors.empty())
+      lost.push_back(imagery_errors.substr(0, imagery_errors.size() - 1));
+    if (options.pictures) {
+      // No gnuplot or no samples: the plots are skipped with a warning; any other failure
+      // loses an output.
+      const bool can_plot = tools::gnuplot_available() && !run.result.record.samples.empty();
+      std::string why;
+      if (!tools::write_run_plots(out_dir, run.result.record, sc.backend_plugin->ground_truth(),
+                                  EvaluatorOptions{}.cover_radius_m, why)) {
+        if (can_plot) {
+          // One "cannot write 'FILE': why" per picture, joined by "; ".
+          why = why.substr(0, why.find_last_not_of("; ") + 1);
+          for (size_t at; (at = why.find("; cannot write '")) != std::string::npos;)
+            why.replace(at, 2, "\n");
+          lost.push_back(why);
+        } else
+          warnings += why;
+      }
+    }
+    try {
+      tools::write_run_outputs(out_dir, options.scenario_label, sc.run.get_int("seed"), run.result,
+                               lost);
+    } catch (const tools::OutputError& e) {
+      run.outputs_lost = e.what();
+    }
   }
-  run.exit_code = run.result.stop.code == StopCode::kInterrupted ? exit_code_for_interrupt(token)
-                  : run.result.metrics.completed                 ? kExitOk
-                                                                 : kExitRuntime;
-  std::string picture_warnings = imagery.finish();
-  if (options.pictures) {
-    std::string warning;
-    if (!tools::write_run_plots(out_dir, run.result.record, sc.backend_plugin->ground_truth(),
-                                EvaluatorOptions{}.cover_radius_m, warning))
-      picture_warnings += warning;
-  }
-  if (!picture_warnings.empty()) {
-    std::cerr << "cropnav " << options.command << ": warning: " << picture_warnings << "\n";
+  run.exit_code = !run.outputs_lost.empty()                        ? kExitOutputLost
+                  : run.result.stop.code == StopCode::kInterrupted ? exit_code_for_interrupt(token)
+                  : run.result.metrics.completed                   ? kExitOk
+                                                                   : kExitRuntime;
+  if (!warnings.empty())
+    std::cerr << "cropnav " << options.command << ": warning: " << warnings << "\n";
+  if (!run.outputs_lost.empty()) {
+    std::istringstream lines(run.outputs_lost);
+    for (std::string line; std::getline(lines, line);)
+      std::cerr << "cropnav " << options.command << ": error: " << line << "\n";
   }
   if (!options.quiet) {
     tools::format_run_summary(run.result.metrics, run.result.record.has_truth, std::cout,
                               options.command);
-    std::cout << "  results in " << out_dir << "\n";
+    if (run.outputs_lost.empty()) std::cout << "  results in " << out_dir << "\n";
   }
   return run;
 }

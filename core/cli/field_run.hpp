@@ -23,15 +23,18 @@ struct FieldRunOptions {
 
 struct FieldRun {
   RunResult result;
-  /// 128 + the signal for a run a signal stopped (130 SIGINT, 143 SIGTERM), else 0 when the
-  /// field was completed, else 1.
+  /// 3 (kExitOutputLost) when an output could not be written, else 128 + the signal for a run
+  /// a signal stopped (130 SIGINT, 143 SIGTERM), else 0 when the field was completed, else 1.
   int exit_code = 0;
+  /// The outputs lost, one "cannot write 'FILE': why" per line ("" when all were written).
+  std::string outputs_lost;
 };
 
-/// Writes DIR/config.yaml, runs the field with SIGINT/SIGTERM stopping it at the next tick
-/// (a second signal of the same kind kills the process as usual), then writes metrics.json,
-/// trajectory.csv, events.log and the pictures and prints the summary. Throws for an output
-/// that can not be written.
+/// Writes DIR/config.yaml (OutputError when it can not be written), runs the field with
+/// SIGINT/SIGTERM stopping it at the next tick (a second signal of the same kind kills the
+/// process as usual), then writes the pictures, trajectory.csv, events.log and, last,
+/// metrics.json (only when all the others were written), prints every output lost as an error
+/// and the summary.
 FieldRun run_field_with_outputs(const Scenario& scenario, const FieldRunOptions& options);
 
 }  // namespace cropnav::cli

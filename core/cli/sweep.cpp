@@ -9,12 +9,14 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <boost/dll/runtime_symbol_info.hpp>
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -36,8 +38,8 @@ namespace cropnav::cli {
 
 namespace {
 
-volatile sig_atomic_t g_interrupted = 0;
-void on_interrupt(int) { g_interrupted = 1; }
+volatile sig_atomic_t g_interrupted = 0;  // the signal number that stopped the sweep
+void on_interrupt(int signal_number) { g_interrupted = signal_number; }
 
 struct Running {
   tools::SweepRun run;
@@ -45,7 +47,46 @@ struct Running {
   std::chrono::steady_clock::time_point started;
 };
 
-pid_t launch(const std::string& exe, const std::vector<std::string>& args, const std::string& log) {
+// How long a resumed sweep waits for a run of an earlier, killed sweep to let go of its folder.
+constexpr double kStaleRunWait_s = 10.0;
+
+/// RUN/.lock, flock()ed for as long as a run of this folder lives: the sweep takes it, hands it
+/// to the run's process (and so to everything that process starts) and lets go of its own copy.
+/// A sweep that finds it taken (the run of a sweep that was killed with -9 still writing)
+/// kills that run's process group, whose id the file holds, and waits for the lock; it never
+/// clears a folder a live run writes into. Returns the locked descriptor, or -1 with `why`.
+int lock_run_folder(const fs::path& dir, std::string& why) {
+  fs::create_directories(dir);
+  const fs::path path = dir / ".lock";
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    why = "cannot open " + path.string() + ": " + std::strerror(errno);
+    return -1;
+  }
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return fd;
+  char text[32] = {};
+  const ssize_t n = ::pread(fd, text, sizeof text - 1, 0);
+  const long group = n > 0 ? std::strtol(text, nullptr, 10) : 0;
+  if (group > 1 && group != ::getpgrp()) ::kill(-static_cast<pid_t>(group), SIGKILL);
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(kStaleRunWait_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return fd;
+  }
+  ::close(fd);
+  why = "still in use by a process of an earlier run (lock " + path.string() +
+        (group > 0 ? ", process group " + std::to_string(group) : std::string()) + " held after " +
+        std::to_string(static_cast<int>(kStaleRunWait_s)) + " s)";
+  return -1;
+}
+
+/// Starts `exe args` in its own process group with its output in `log`; the child takes
+/// `lock_fd` across exec and dies with the sweep (PR_SET_PDEATHSIG), so a sweep killed with -9
+/// leaves no run writing on.
+pid_t launch(const std::string& exe, const std::vector<std::string>& args, const std::string& log,
+             int lock_fd) {
+  const pid_t sweep_pid = ::getpid();
   const pid_t pid = ::fork();
   if (pid != 0) {
     // Both sides set the group (the shell idiom), so a kill(-pid) right after fork() can not
@@ -55,6 +96,9 @@ pid_t launch(const std::string& exe, const std::vector<std::string>& args, const
   }
   // Child: own process group (so a time-out kills the whole run), output to the run's log.
   ::setpgid(0, 0);
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != sweep_pid) ::_exit(127);  // the sweep died before prctl
+  ::fcntl(lock_fd, F_SETFD, 0);                // kept across exec
   FILE* out = std::freopen(log.c_str(), "w", stdout);
   if (out) ::dup2(::fileno(stdout), ::fileno(stderr));
   std::vector<char*> argv;
@@ -93,6 +137,8 @@ void print_progress(int done, int failed, int total, double elapsed_s, bool tty)
 /// Counts of the runs this sweep started.
 struct PoolTally {
   int done = 0, failed = 0;
+  int outputs_lost = 0;           // runs that ended with exit code 3
+  std::vector<std::string> busy;  // runs whose folder an old run still holds: not run
 };
 
 /// The exit code of a run that has ended (or ran out of time: then it is killed, 124 like
@@ -106,32 +152,56 @@ int poll_run(const Running& r, double run_time_limit_s) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - r.started).count();
   if (age_s <= run_time_limit_s) return -1;
   kill_run(r.pid);
+  // Best effort: the exit code 124 is what records the time-out.
   std::ofstream(r.run.dir / "log.txt", std::ios::app)
       << "\ncropnav sweep: killed after the run time limit of " << run_time_limit_s << " s\n";
   return 124;
 }
 
 /// Starts `run` as `exe run ...` with its output in the run's log.txt. A run that cannot be
-/// started is finished at once with exit code 126.
+/// started is finished at once with exit code 126; false then. A folder an old run still
+/// holds is left alone and listed in tally.busy. OutputError when command.txt or exit_code
+/// can not be written.
 bool start_run(const tools::SweepSpec& spec, const tools::SweepRun& run, const std::string& exe,
-               std::vector<Running>& running) {
-  tools::start_run_folder(spec, run);
-  const pid_t pid = launch(exe, tools::run_arguments(spec, run), (run.dir / "log.txt").string());
+               std::vector<Running>& running, PoolTally& tally) {
+  std::string why;
+  const int lock_fd = lock_run_folder(run.dir, why);
+  if (lock_fd < 0) {
+    tally.busy.push_back(run.dir.string() + ": " + why);
+    return true;
+  }
+  pid_t pid = -1;
+  try {
+    tools::start_run_folder(spec, run);
+    pid = launch(exe, tools::run_arguments(spec, run), (run.dir / "log.txt").string(), lock_fd);
+  } catch (...) {
+    ::close(lock_fd);
+    throw;
+  }
   if (pid < 0) {
-    tools::write_text_file(run.dir / "log.txt", std::string("cropnav sweep: could not start the "
-                                                            "run: ") +
-                                                    std::strerror(errno) + "\n");
+    const std::string error = std::strerror(errno);
+    ::close(lock_fd);
+    tools::write_text_file(run.dir / "log.txt",
+                           "cropnav sweep: could not start the run: " + error + "\n");
     tools::finish_run_folder(run, 126);
     return false;
   }
+  // The group to kill should this sweep die and a later one find the folder still locked.
+  const std::string group = std::to_string(pid) + "\n";
+  if (::ftruncate(lock_fd, 0) != 0 || ::pwrite(lock_fd, group.data(), group.size(), 0) < 0) {
+    // Only the stale-run clean-up needs it; the lock itself holds.
+  }
+  ::close(lock_fd);  // the run holds the lock now
   running.push_back(Running{run, pid, std::chrono::steady_clock::now()});
   return true;
 }
 
 /// Runs `pending`, `jobs` at a time, until all have ended or SIGINT/SIGTERM; then kills and
-/// discards the unfinished ones. Returns false when interrupted.
-bool run_pool(const tools::SweepSpec& spec, const std::vector<tools::SweepRun>& pending, int jobs,
-              PoolTally& tally) {
+/// discards the unfinished ones. Returns the signal that stopped it, 0 when all ran. A run
+/// whose command.txt or exit_code can not be written stops the sweep: the running runs are
+/// killed and OutputError names the file and the run.
+int run_pool(const tools::SweepSpec& spec, const std::vector<tools::SweepRun>& pending, int jobs,
+             PoolTally& tally) {
   const std::string exe = boost::dll::program_location().string();
   struct sigaction action {};
   action.sa_handler = on_interrupt;
@@ -140,39 +210,59 @@ bool run_pool(const tools::SweepSpec& spec, const std::vector<tools::SweepRun>& 
   const bool tty = ::isatty(::fileno(stderr));
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<Running> running;
-  size_t next = 0;
-  while ((next < pending.size() || !running.empty()) && !g_interrupted) {
-    while (next < pending.size() && static_cast<int>(running.size()) < jobs) {
-      if (!start_run(spec, pending[next++], exe, running)) {
-        ++tally.done;
-        ++tally.failed;
-      }
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    for (auto it = running.begin(); it != running.end();) {
-      const int code = poll_run(*it, spec.run_time_limit_s);
-      if (code < 0) {
-        ++it;
-        continue;
-      }
-      tools::finish_run_folder(it->run, code);
-      ++tally.done;
-      if (code != 0) ++tally.failed;
-      const double elapsed_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      print_progress(tally.done, tally.failed, static_cast<int>(pending.size()), elapsed_s, tty);
-      it = running.erase(it);
-    }
-  }
-  if (g_interrupted) {
+  const auto discard_running = [&]() {
     for (auto& r : running) {
       kill_run(r.pid);
-      fs::remove_all(r.run.dir);  // unfinished: run again on resume
+      std::error_code ignored;
+      fs::remove_all(r.run.dir, ignored);  // unfinished: run again on resume
     }
-    return false;
+    running.clear();
+  };
+  size_t next = 0;
+  try {
+    while ((next < pending.size() || !running.empty()) && !g_interrupted) {
+      while (next < pending.size() && static_cast<int>(running.size()) < jobs && !g_interrupted) {
+        if (!start_run(spec, pending[next++], exe, running, tally)) {
+          ++tally.done;
+          ++tally.failed;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      for (auto it = running.begin(); it != running.end();) {
+        const int code = poll_run(*it, spec.run_time_limit_s);
+        if (code < 0) {
+          ++it;
+          continue;
+        }
+        try {
+          tools::finish_run_folder(it->run, code);
+        } catch (const tools::OutputError& e) {
+          const std::string dir = it->run.dir.string();
+          running.erase(it);
+          throw tools::OutputError(std::string(e.what()) + "\n" + dir + " ended with exit code " +
+                                   std::to_string(code) +
+                                   " but the sweep could not record it: the sweep stops; the "
+                                   "run is run again on resume");
+        }
+        ++tally.done;
+        if (code != 0) ++tally.failed;
+        if (code == tools::kRunOutputsLost) ++tally.outputs_lost;
+        const double elapsed_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        print_progress(tally.done, tally.failed, static_cast<int>(pending.size()), elapsed_s, tty);
+        it = running.erase(it);
+      }
+    }
+  } catch (const tools::OutputError&) {
+    discard_running();
+    throw;
+  }
+  if (g_interrupted) {
+    discard_running();
+    return g_interrupted;
   }
   if (tty) std::cerr << "\n";
-  return true;
+  return 0;
 }
 
 /// One sweep per folder: a second one would start the same runs into the same folders. The
@@ -359,15 +449,33 @@ int sweep_command(const std::vector<std::string>& args) {
     std::cerr << "sweep " << sweep_file << ": " << runs.size() << " runs (" << plan.done
               << " already done), " << jobs << " at a time, results in " << out_dir.string()
               << "\n";
+    if (plan.unrecorded > 0) {
+      std::cerr << "sweep " << sweep_file << ": " << plan.unrecorded
+                << " runs were started before but have no result (a sweep killed or stopped by a "
+                   "full disk, or outputs lost): running them again\n";
+    }
     PoolTally tally;
-    if (!run_pool(spec, plan.pending, jobs, tally)) {
+    if (const int signal_number = run_pool(spec, plan.pending, jobs, tally)) {
       std::cerr << "\ncropnav sweep: interrupted; finished runs are kept, run the same command "
                    "to resume\n";
-      return 130;
+      return 128 + signal_number;
     }
     std::vector<std::string> warnings;
     tools::write_sweep_outputs(spec, runs, out_dir, warnings);
     for (const auto& warning : warnings) std::cerr << "cropnav sweep: warning: " << warning << "\n";
+    for (const auto& busy : tally.busy)
+      std::cerr << "cropnav sweep: error: not run: " << busy << "\n";
+    if (tally.outputs_lost > 0) {
+      std::cerr << "cropnav sweep: error: " << tally.outputs_lost << " of " << runs.size()
+                << " runs could not write their outputs (exit code 3, see their log.txt); run "
+                   "the same command again to redo them\n";
+      return kExitOutputLost;
+    }
+    if (!tally.busy.empty()) {
+      std::cerr << "cropnav sweep: " << tally.busy.size() << " runs not run; run the same "
+                << "command again once the processes holding them have ended\n";
+      return kExitRuntime;
+    }
     std::cerr << "sweep done: " << runs.size() << " runs, " << plan.failed + tally.failed
               << " failed; " << (out_dir / "summary.csv").string() << "\n";
     return kExitOk;

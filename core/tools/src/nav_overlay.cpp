@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cropnav/core/camera_model.hpp"
+#include "cropnav/tools/files.hpp"
 
 namespace cropnav::tools {
 namespace {
@@ -149,8 +150,11 @@ cv::Mat draw(const RunImagery::Tick& tick) {
 
 void RunImagery::save(const Tick& tick, const std::string& name) {
   if (!tick.valid) return;
-  const std::string path = out_dir_ + "/" + name;
-  if (!cv::imwrite(path, draw(tick))) warnings_ += "could not write " + path + "; ";
+  try {
+    write_image_file(std::filesystem::path(out_dir_) / name, draw(tick));
+  } catch (const OutputError& e) {
+    errors_ += std::string(e.what()) + "\n";
+  }
 }
 
 void RunImagery::on_tick(const TickView& tick) {
@@ -197,12 +201,14 @@ void RunImagery::append_video(const Tick& tick) {
   const cv::Mat overlay = draw(tick);
   auto* writer = static_cast<cv::VideoWriter*>(video_);
   if (writer == nullptr) {
-    writer = new cv::VideoWriter(video_path_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_,
-                                 overlay.size(), true);
+    // Written aside and renamed into place once closed and read back (finish()).
+    video_temporary_ = temporary_name_for(video_path_).string();
+    writer = new cv::VideoWriter(video_temporary_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                                 fps_, overlay.size(), true);
     video_ = writer;
     video_width_px_ = overlay.cols;
     video_height_px_ = overlay.rows;
-    if (!writer->isOpened()) warnings_ += "could not open video " + video_path_ + "; ";
+    if (!writer->isOpened()) errors_ += "cannot write '" + video_path_ + "': cannot open it\n";
   }
   if (writer->isOpened()) {
     // Front and back cameras may differ in size: every video frame has the first one's.
@@ -210,18 +216,56 @@ void RunImagery::append_video(const Tick& tick) {
     cv::Mat frame = overlay;
     if (overlay.size() != size) cv::resize(overlay, frame, size);
     writer->write(frame);
+    ++video_frames_;
   }
 }
+
+namespace {
+
+/// Why the closed video at `path` is not the `frames` frames written ("" when it is): OpenCV's
+/// writer reports no write errors, so a full disk shows only in the file read back.
+std::string unreadable_video(const std::string& path, int frames) {
+  cv::VideoCapture capture(path, cv::CAP_OPENCV_MJPEG);
+  if (!capture.isOpened()) return "the closed video can not be opened again";
+  const int stored = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_COUNT));
+  if (stored != frames) {
+    return "the closed video holds " + std::to_string(stored) + " of the " +
+           std::to_string(frames) + " frames written";
+  }
+  cv::Mat frame;
+  if (frames > 0 &&
+      (!capture.set(cv::CAP_PROP_POS_FRAMES, frames - 1) || !capture.read(frame) || frame.empty()))
+    return "the last frame of the closed video can not be decoded";
+  return "";
+}
+
+}  // namespace
 
 void RunImagery::on_stop(const StopReason& /*reason*/) { finish(); }
 
 std::string RunImagery::finish() {
   if (auto* writer = static_cast<cv::VideoWriter*>(video_)) {
+    const bool opened = writer->isOpened();
     writer->release();
     delete writer;
     video_ = nullptr;
+    std::error_code ignored;
+    const std::string why = opened ? unreadable_video(video_temporary_, video_frames_) : "";
+    if (!opened) {
+      std::filesystem::remove(video_temporary_, ignored);
+    } else if (!why.empty()) {
+      std::filesystem::remove(video_temporary_, ignored);
+      std::filesystem::remove(video_path_, ignored);
+      errors_ += "cannot write '" + video_path_ + "': " + why + "\n";
+    } else {
+      try {
+        commit_file(video_temporary_, video_path_);
+      } catch (const OutputError& e) {
+        errors_ += std::string(e.what()) + "\n";
+      }
+    }
   }
-  return warnings_;
+  return errors_;
 }
 
 }  // namespace cropnav::tools

@@ -195,14 +195,17 @@ bool write_run_plots(const fs::path& dir, const RunRecord& record, const GroundT
   bool ok = true;
   std::string error;
   if (truth != nullptr && record.has_truth) {
-    if (!run_gnuplot(trajectory_plot_script(dir / "trajectory.png", record, *truth, cover_radius_m),
-                     error)) {
-      warning += "trajectory.png: " + error + "; ";
+    const auto script = [&](const fs::path& png) {
+      return trajectory_plot_script(png, record, *truth, cover_radius_m);
+    };
+    if (plot_to_file(dir / "trajectory.png", script, error) != PlotResult::kWritten) {
+      warning += error + "; ";
       ok = false;
     }
   }
-  if (!run_gnuplot(signals_script(dir / "signals.png", record), error)) {
-    warning += "signals.png: " + error;
+  const auto script = [&](const fs::path& png) { return signals_script(png, record); };
+  if (plot_to_file(dir / "signals.png", script, error) != PlotResult::kWritten) {
+    warning += error;
     ok = false;
   }
   return ok;

@@ -271,15 +271,21 @@ void write_sweep_outputs(const SweepSpec& spec, const std::vector<SweepRun>& run
   write_text_file(out_dir / "summary.csv", summary_csv(spec, results));
   write_text_file(out_dir / "aggregate.csv", aggregate_csv(spec, groups));
   write_text_file(out_dir / "sweep.json", sweep_info_json(spec));
+  std::string lost;
   for (const MetricSpec& metric : run_metric_schema()) {
     if (!metric.sweep_plot) continue;
     const fs::path png = out_dir / (std::string(metric.key) + ".png");
     std::string error;
-    if (!run_gnuplot(sweep_plot_script(spec, groups, metric, png), error)) {
+    const PlotResult result = plot_to_file(
+        png, [&](const fs::path& path) { return sweep_plot_script(spec, groups, metric, path); },
+        error);
+    if (result == PlotResult::kNoGnuplot) {
       warnings.push_back(error);
-      if (!gnuplot_available()) break;  // one warning is enough
+      break;  // one warning is enough
     }
+    if (result == PlotResult::kFailed) lost += (lost.empty() ? "" : "\n") + error;
   }
+  if (!lost.empty()) throw OutputError(lost);
 }
 
 }  // namespace cropnav::tools

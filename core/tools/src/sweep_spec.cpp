@@ -350,11 +350,13 @@ ResumePlan plan_resume(const SweepSpec& spec, const std::vector<SweepRun>& runs)
   ResumePlan plan;
   for (const SweepRun& run : runs) {
     const std::optional<int> code = read_exit_code(run.dir);
-    if (code &&
-        read_text_file(run.dir / "command.txt") == describe_command(run_arguments(spec, run))) {
+    const std::optional<std::string> command = read_text_file(run.dir / "command.txt");
+    const bool same_command = command == describe_command(run_arguments(spec, run));
+    if (code && *code != kRunOutputsLost && same_command) {
       ++plan.done;
       if (*code != 0) ++plan.failed;
     } else {
+      if (same_command) ++plan.unrecorded;
       plan.pending.push_back(run);
     }
   }
@@ -362,13 +364,17 @@ ResumePlan plan_resume(const SweepSpec& spec, const std::vector<SweepRun>& runs)
 }
 
 void start_run_folder(const SweepSpec& spec, const SweepRun& run) {
-  fs::remove_all(run.dir);
   fs::create_directories(run.dir);
-  write_text_file(run.dir / "command.txt", describe_command(run_arguments(spec, run)));
+  // The lock file stays: the sweep holds it while it clears the folder.
+  for (const auto& entry : fs::directory_iterator(run.dir)) {
+    if (entry.path().filename() != ".lock") fs::remove_all(entry.path());
+  }
+  write_text_file(run.dir / "command.txt", describe_command(run_arguments(spec, run)),
+                  Durability::kDurable);
 }
 
 void finish_run_folder(const SweepRun& run, int exit_code) {
-  write_text_file(run.dir / "exit_code", std::to_string(exit_code) + "\n");
+  write_text_file(run.dir / "exit_code", std::to_string(exit_code) + "\n", Durability::kDurable);
 }
 
 }  // namespace cropnav::tools

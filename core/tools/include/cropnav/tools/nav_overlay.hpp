@@ -26,7 +26,8 @@ Image draw_navigation_overlay(const OverlayInput& input);
 
 /// Camera pictures of a run, as a run observer: camera_*.png at the key moments (following a
 /// row, the row end, exiting the row, right after the window shift; first occurrence of each)
-/// and, optionally, the whole overlay stream as an MJPEG .avi. It wants frames only while
+/// and, optionally, the whole overlay stream as an MJPEG .avi, each written aside and renamed
+/// into place only when whole. It wants frames only while
 /// something is to be drawn, so a run without pictures pays nothing.
 class RunImagery final : public RunObserver {
  public:
@@ -46,7 +47,9 @@ class RunImagery final : public RunObserver {
   void on_tick(const TickView& tick) override;
   /// Closes the video.
   void on_stop(const StopReason& reason) override;
-  /// Closes the video. Returns warnings ("" when all went well).
+  /// Closes the video, reads it back (every frame there, the last one decodes) and renames it
+  /// into place. Returns the outputs lost, one "cannot write 'FILE': why\n" each ("" when every
+  /// picture and the video were written whole).
   std::string finish();
 
   // What one tick's picture is drawn from (public for the drawing helpers in the .cpp).
@@ -77,9 +80,11 @@ class RunImagery final : public RunObserver {
   double follow_since_s_ = -1.0;
   bool saved_follow_ = false, saved_row_end_ = false, saved_exit_ = false, saved_shift_ = false;
   double window_width_m_ = 0.25;
-  void* video_ = nullptr;  // cv::VideoWriter, kept out of this header
+  void* video_ = nullptr;        // cv::VideoWriter, kept out of this header
+  std::string video_temporary_;  // the video while it is written
   int video_width_px_ = 0, video_height_px_ = 0;
-  std::string warnings_;
+  int video_frames_ = 0;
+  std::string errors_;
 };
 
 }  // namespace cropnav::tools

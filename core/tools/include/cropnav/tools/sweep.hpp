@@ -80,16 +80,24 @@ std::string describe_command(const std::vector<std::string>& args);
 /// interrupted, or never started).
 std::optional<int> read_exit_code(const std::filesystem::path& run_dir);
 
+/// The exit code of a run that could not write all its outputs (`cropnav run` exit 3): its
+/// result is incomplete, so a resume runs it again.
+constexpr int kRunOutputsLost = 3;
+
 struct ResumePlan {
   std::vector<SweepRun> pending;  // to run, in grid order
   int done = 0;                   // finished with the same command
   int failed = 0;                 // of those, with a non-zero exit code
+  int unrecorded = 0;  // of the pending: started before but with no exit code (a killed sweep,
+                       // a full disk) or with outputs lost (exit code 3): run again
 };
 ResumePlan plan_resume(const SweepSpec& spec, const std::vector<SweepRun>& runs);
 
-/// Empties the run's folder and writes its command.txt (before the process starts).
+/// Empties the run's folder (all but its .lock, see cli/sweep.cpp) and writes its command.txt
+/// (before the process starts). OutputError when that can not be written.
 void start_run_folder(const SweepSpec& spec, const SweepRun& run);
-/// Writes the run's exit_code: from now on the run is done.
+/// Writes the run's exit_code, fsynced: from now on the run is done. OutputError when it can
+/// not be written (the run is then not done, and runs again on resume).
 void finish_run_folder(const SweepRun& run, int exit_code);
 
 // ---------------------------------------------------------------- results
@@ -139,9 +147,10 @@ std::string sweep_plot_script(const SweepSpec& spec, const std::vector<SweepGrou
 /// paper_metric, paper_value when the file declares them.
 std::string sweep_info_json(const SweepSpec& spec);
 
-/// Writes summary.csv, aggregate.csv, sweep.json and the plots into out_dir. Plot failures
-/// (gnuplot missing) and unreadable metrics become warnings; a table that cannot be written
-/// throws std::runtime_error.
+/// Writes summary.csv, aggregate.csv, sweep.json and the plots into out_dir, each written
+/// aside and renamed into place (files.hpp). gnuplot missing and unreadable metrics become
+/// warnings; a table that cannot be written throws OutputError naming it, and so do plots
+/// gnuplot failed to write whole (after trying all of them, one line per picture).
 void write_sweep_outputs(const SweepSpec& spec, const std::vector<SweepRun>& runs,
                          const std::filesystem::path& out_dir, std::vector<std::string>& warnings);
 
