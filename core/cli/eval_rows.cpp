@@ -15,6 +15,7 @@
 #include "command.hpp"
 #include "cropnav/tools/crbd.hpp"
 #include "cropnav/tools/detect_rows.hpp"
+#include "cropnav/tools/files.hpp"
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -120,9 +121,11 @@ ImageRecord score_image(Detector& detector, const fs::path& path, const fs::path
   record.evaluated = true;
   record.score = tools::score_crbd_image(gt, rows);
   if (!overlay_dir.empty()) {
-    const std::string overlay = (overlay_dir / (path.stem().string() + ".png")).string();
-    if (!cv::imwrite(overlay, tools::draw_crbd_overlay(image, gt, record.score, det, rows))) {
-      std::cerr << "cropnav eval-rows: error: cannot write '" << overlay << "'\n";
+    try {
+      tools::write_image_file(overlay_dir / (path.stem().string() + ".png"),
+                              tools::draw_crbd_overlay(image, gt, record.score, det, rows));
+    } catch (const tools::OutputError& e) {
+      std::cerr << "cropnav eval-rows: error: " << e.what() << "\n";
       ++problems;
     }
   }
@@ -182,13 +185,11 @@ int run_eval_rows(const std::vector<std::string>& args) {
                   tools::CrbdScoreOptions{}.success_error);
     std::cout << summary.str();
     if (!out_dir.empty()) {
-      std::ofstream csv(fs::path(out_dir) / "eval_rows.csv");
+      std::ostringstream csv;
       write_csv(csv, records);
-      std::ofstream(fs::path(out_dir) / "summary.txt") << summary.str();
-      if (!csv) {
-        std::cerr << "cropnav eval-rows: error: cannot write '" << out_dir << "/eval_rows.csv'\n";
-        ++problems;
-      }
+      // OutputError: exit 3, naming the file.
+      tools::write_text_file(fs::path(out_dir) / "eval_rows.csv", csv.str());
+      tools::write_text_file(fs::path(out_dir) / "summary.txt", summary.str());
     }
     return problems > 0 ? kExitRuntime : kExitOk;
   });

@@ -1,9 +1,16 @@
 // Running a detector on image files. See detect_rows.hpp.
 #include "cropnav/tools/detect_rows.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -30,21 +37,91 @@ std::shared_ptr<Detector> make_detector(const PluginHost& host, const std::strin
   return detector;
 }
 
+namespace {
+
+/// Why the encoded image in `bytes` is cut off, "" when its format's end is there (or the
+/// format has none to check). libjpeg only warns about a truncated JPEG and OpenCV then
+/// returns the picture padded with grey, so the end is checked on the bytes.
+std::string truncation_of(const std::string& bytes) {
+  const auto starts = [&](const char* magic, size_t n) {
+    return bytes.compare(0, n, magic, n) == 0;
+  };
+  if (starts("\xff\xd8\xff", 3)) {
+    // The end-of-image marker, possibly followed by padding some writers add.
+    const size_t last = bytes.find_last_not_of(std::string("\0\r\n ", 4));
+    if (last == std::string::npos || last < 1 || bytes.compare(last - 1, 2, "\xff\xd9") != 0)
+      return "truncated JPEG: no end-of-image marker (FF D9) at the end";
+    return "";
+  }
+  if (starts("\x89PNG\r\n\x1a\n", 8)) {
+    static const std::string kIend("\0\0\0\0IEND\xae\x42\x60\x82", 12);
+    if (bytes.size() < 8 + kIend.size() ||
+        bytes.compare(bytes.size() - kIend.size(), kIend.size(), kIend) != 0)
+      return "truncated PNG: it does not end with the IEND chunk";
+    return "";
+  }
+  if (starts("BM", 2) && bytes.size() >= 6) {
+    std::uint32_t declared = 0;
+    for (int i = 0; i < 4; ++i)
+      declared |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[2 + i])) << (8 * i);
+    if (declared > bytes.size())
+      return "truncated BMP: " + std::to_string(bytes.size()) + " of the " +
+             std::to_string(declared) + " bytes its header declares";
+  }
+  return "";
+}
+
+}  // namespace
+
 bool load_frame(const std::string& path, cv::Mat& image, std::string& error) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    error = "no such file";
+  // stat, not open: a FIFO is never opened (it would block until a writer comes).
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    error = errno == ENOENT ? "no such file" : std::strerror(errno);
     return false;
   }
-  if (std::filesystem::file_size(path, ec) == 0) {
+  if (S_ISDIR(st.st_mode)) {
+    error = "is a directory, expected an image file";
+    return false;
+  }
+  if (!S_ISREG(st.st_mode)) {
+    error = "not a regular file (a FIFO, socket or device), expected an image file";
+    return false;
+  }
+  if (st.st_size == 0) {
     error = "empty file";
+    return false;
+  }
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    error = std::string("cannot open: ") + std::strerror(errno);
+    return false;
+  }
+  std::string bytes(static_cast<size_t>(st.st_size), '\0');
+  size_t got = 0;
+  while (got < bytes.size()) {
+    const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    got += static_cast<size_t>(n);
+  }
+  const int read_errno = errno;
+  ::close(fd);
+  if (got != bytes.size()) {
+    error = got == 0 && read_errno != 0 ? std::string("cannot read: ") + std::strerror(read_errno)
+                                        : "cannot read: the file changed while it was read";
+    return false;
+  }
+  if (const std::string cut = truncation_of(bytes); !cut.empty()) {
+    error = cut;
     return false;
   }
   cv::Mat raw;
   try {
     // IMREAD_UNCHANGED keeps the stored pixel layout (no EXIF rotation): ground truth and
     // overlays refer to the pixels as stored.
-    raw = cv::imread(path, cv::IMREAD_UNCHANGED);
+    raw = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data()),
+                       cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     error = std::string("cannot decode: ") + e.what();
     return false;

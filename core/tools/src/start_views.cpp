@@ -5,6 +5,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "cropnav/tools/files.hpp"
+
 namespace cropnav::tools {
 
 void write_png(const ImageView& view, const std::filesystem::path& path) {
@@ -17,7 +19,7 @@ void write_png(const ImageView& view, const std::filesystem::path& path) {
   } else {
     bgr = wrapped;
   }
-  if (!cv::imwrite(path.string(), bgr)) throw std::runtime_error("cannot write " + path.string());
+  write_image_file(path, bgr);
 }
 
 StartViews write_start_views(const Scenario& scenario, const std::string& scenario_label,

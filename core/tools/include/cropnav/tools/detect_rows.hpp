@@ -22,7 +22,9 @@ std::shared_ptr<Detector> make_detector(const PluginHost& host, const std::strin
 
 /// Loads an image for a detector: 8-bit BGR (3 channels, also from 4-channel or 16-bit files)
 /// or 8-bit gray. Returns false with `error` set (naming nothing: the caller adds the path)
-/// for unreadable or empty files.
+/// for a missing, unreadable or empty file, a directory, a FIFO/socket/device (never opened,
+/// so it can not block), and a cut-off JPEG (no FF D9 end marker), PNG (no IEND chunk) or
+/// BMP (shorter than its header says), which OpenCV would decode with a grey or black tail.
 bool load_frame(const std::string& path, cv::Mat& image, std::string& error);
 
 /// An ImageView onto `image` (BGR or gray), no copy.

@@ -10,8 +10,8 @@
 
 namespace cropnav::tools {
 
-/// Writes an RGB8/BGR8/gray8 image as PNG (gray stays one channel). Throws std::runtime_error
-/// "cannot write PATH" when OpenCV can not write it.
+/// Writes an RGB8/BGR8/gray8 image as PNG (gray stays one channel), aside and renamed into
+/// place (files.hpp). Throws OutputError "cannot write 'PATH': why" when that fails.
 void write_png(const ImageView& view, const std::filesystem::path& path);
 
 struct WrittenImage {
