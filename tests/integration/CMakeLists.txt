@@ -18,3 +18,9 @@ endif()
 
 # --- sweeps on Slurm (issue 15): a real one-node cluster started by a CTest fixture ----------
 add_subdirectory(slurm)
+
+# --- no silent data loss (issue 16): full disks (tmpfs), killed and interrupted sweeps, videos
+# of interrupted runs, detect's inputs -----------------------------------------------------------
+cropnav_add_test(test_outputs SOURCES test_outputs.cpp LIBS ${OpenCV_LIBS})
+add_dependencies(test_outputs cropnav cropnav_backend_sim cropnav_detector_exg
+                 cropnav_controller_ibvs cropnav_robot_husky)

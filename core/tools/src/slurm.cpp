@@ -19,6 +19,8 @@
 #include <optional>
 #include <sstream>
 
+#include "cropnav/tools/files.hpp"
+
 namespace cropnav::tools {
 namespace fs = boost::filesystem;
 
@@ -124,9 +126,12 @@ std::string read_text(const fs::path& path) {
 }
 
 bool write_text(const fs::path& path, const std::string& text) {
-  std::ofstream out(path.string());
-  out << text;
-  return static_cast<bool>(out);
+  try {
+    write_text_file(path, text);  // checked through close, renamed into place
+    return true;
+  } catch (const OutputError&) {
+    return false;
+  }
 }
 
 std::optional<int> read_exit_code(const fs::path& file) {
