@@ -8,7 +8,6 @@
 #include "command.hpp"
 #include "cropnav/core/evaluator.hpp"
 #include "cropnav/tools/files.hpp"
-#include "cropnav/tools/gnuplot.hpp"
 #include "cropnav/tools/nav_overlay.hpp"
 #include "cropnav/tools/progress_line.hpp"
 #include "cropnav/tools/run_outputs.hpp"
@@ -19,6 +18,34 @@
 namespace fs = std::filesystem;
 
 namespace cropnav::cli {
+
+namespace {
+
+/// write_run_plots joins one message per picture with "; ". "cannot write 'FILE': ..." is a
+/// picture lost (gnuplot's file cut off by a full disk): into `lost`. The others (no gnuplot,
+/// no samples, gnuplot refused the data) are warnings, as the plots are optional.
+void sort_plot_messages(const std::string& text, std::vector<std::string>& lost,
+                        std::string& warnings) {
+  std::vector<size_t> starts{0};
+  for (size_t at = text.find("; "); at != std::string::npos; at = text.find("; ", at + 2)) {
+    // Only where a picture's message begins: gnuplot's own text may hold "; " too.
+    if (text.compare(at + 2, 14, "cannot write '") == 0 ||
+        text.compare(at + 2, 13, "signals.png: ") == 0)
+      starts.push_back(at + 2);
+  }
+  for (size_t i = 0; i < starts.size(); ++i) {
+    const size_t end = i + 1 < starts.size() ? starts[i + 1] - 2 : text.size();
+    std::string piece = text.substr(starts[i], end - starts[i]);
+    piece.erase(piece.find_last_not_of("; ") + 1);
+    if (piece.empty()) continue;
+    if (piece.rfind("cannot write '", 0) == 0)
+      lost.push_back(piece);
+    else
+      warnings += (warnings.empty() ? "" : "; ") + piece;
+  }
+}
+
+}  // namespace
 
 FieldRun run_field_with_outputs(const Scenario& sc, const FieldRunOptions& options) {
   const std::string& out_dir = options.out_dir;
@@ -45,21 +72,10 @@ FieldRun run_field_with_outputs(const Scenario& sc, const FieldRunOptions& optio
     if (!imagery_errors.empty())
       lost.push_back(imagery_errors.substr(0, imagery_errors.size() - 1));
     if (options.pictures) {
-      // No gnuplot or no samples: the plots are skipped with a warning; any other failure
-      // loses an output.
-      const bool can_plot = tools::gnuplot_available() && !run.result.record.samples.empty();
       std::string why;
       if (!tools::write_run_plots(out_dir, run.result.record, sc.backend_plugin->ground_truth(),
-                                  EvaluatorOptions{}.cover_radius_m, why)) {
-        if (can_plot) {
-          // One "cannot write 'FILE': why" per picture, joined by "; ".
-          why = why.substr(0, why.find_last_not_of("; ") + 1);
-          for (size_t at; (at = why.find("; cannot write '")) != std::string::npos;)
-            why.replace(at, 2, "\n");
-          lost.push_back(why);
-        } else
-          warnings += why;
-      }
+                                  EvaluatorOptions{}.cover_radius_m, why))
+        sort_plot_messages(why, lost, warnings);
     }
     try {
       tools::write_run_outputs(out_dir, options.scenario_label, sc.run.get_int("seed"), run.result,

@@ -347,9 +347,9 @@ TEST_CASE("sweep resume: a folder an old run still holds is not cleared under it
   if (stray == 0) {
     ::setpgid(0, 0);
     const int fd = ::open((run_dir / ".lock").c_str(), O_RDWR | O_CREAT, 0644);
-    ::flock(fd, LOCK_EX);
     const std::string group = std::to_string(::getpid()) + "\n";
     if (::write(fd, group.data(), group.size()) < 0) ::_exit(1);
+    ::flock(fd, LOCK_EX);  // after the write: whoever sees the lock finds the group
     ::pause();
     ::_exit(0);
   }

@@ -81,10 +81,11 @@ PlotResult plot_to_file(const std::filesystem::path& output,
   std::error_code ignored;
   std::string why;
   if (!run_gnuplot(script_for(temporary), why)) {
-    why = why.empty() ? "gnuplot failed" : why;
-  } else {
-    why = incomplete_picture(temporary);
+    fs::remove(temporary, ignored);
+    error = output.filename().string() + ": " + (why.empty() ? "gnuplot failed" : why);
+    return PlotResult::kNotDrawn;
   }
+  why = incomplete_picture(temporary);
   if (why.empty()) {
     try {
       commit_file(temporary, output);

@@ -127,7 +127,7 @@ std::string read_text(const fs::path& path) {
 
 bool write_text(const fs::path& path, const std::string& text) {
   try {
-    write_text_file(path, text);  // checked through close, renamed into place
+    write_text_file(path.string(), text);  // checked through close, renamed into place
     return true;
   } catch (const OutputError&) {
     return false;

@@ -283,6 +283,7 @@ void write_sweep_outputs(const SweepSpec& spec, const std::vector<SweepRun>& run
       warnings.push_back(error);
       break;  // one warning is enough
     }
+    if (result == PlotResult::kNotDrawn) warnings.push_back(error);
     if (result == PlotResult::kFailed) lost += (lost.empty() ? "" : "\n") + error;
   }
   if (!lost.empty()) throw OutputError(lost);

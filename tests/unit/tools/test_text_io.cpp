@@ -3,6 +3,8 @@
 // back as it was.
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "cropnav/core/text_format.hpp"
 #include "cropnav/tools/csv.hpp"
@@ -97,4 +99,32 @@ TEST_CASE("tools: write_text_file writes exactly the text or says which file fai
     CHECK_THROWS_WITH(tools::write_text_file("/dev/full", std::string(1 << 16, 'x')),
                       Catch::Contains("/dev/full"));
   }
+}
+
+TEST_CASE("tools: a failed write leaves neither a temporary nor the old file behind",
+          "[tools][outputs]") {
+  const fs::path dir = fs::path(CROPNAV_BINARY_DIR) / "tests" / "tools-files-aside";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // Written aside and renamed: the folder holds only the finished file.
+  tools::write_text_file(dir / "metrics.json", "{}\n", tools::Durability::kDurable);
+  CHECK(tools::read_text_file(dir / "metrics.json") == std::string("{}\n"));
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  CHECK(names == std::vector<std::string>{"metrics.json"});
+  // The temporary name keeps the folder and the extension (OpenCV and gnuplot pick the
+  // format from it), hidden and unique.
+  const fs::path a = tools::temporary_name_for(dir / "camera.avi");
+  CHECK(a.parent_path() == dir);
+  CHECK(a.extension() == ".avi");
+  CHECK(a.filename().string().rfind(".camera.tmp-", 0) == 0);
+  CHECK(tools::temporary_name_for(dir / "camera.avi") != a);
+  // A special file is written in place, never renamed over.
+  CHECK_THROWS_WITH(tools::write_text_file("/dev/full", "x"),
+                    Catch::Contains("cannot write '/dev/full': No space left on device"));
+  CHECK(fs::is_character_file("/dev/full"));
+  CHECK_THROWS_AS(tools::write_text_file(dir, "a folder"), tools::OutputError);
+  CHECK(fs::is_directory(dir));
+  tools::write_text_file("/dev/null", "discarded");
+  CHECK(fs::is_character_file("/dev/null"));
 }

@@ -18,14 +18,17 @@ bool run_gnuplot(const std::string& script, std::string& error);
 enum class PlotResult {
   kWritten,    // the picture is in place, complete
   kNoGnuplot,  // gnuplot is not installed: nothing written (a warning, not an error)
-  kFailed,     // gnuplot failed or its picture is missing, empty or cut off: an output lost
+  kNotDrawn,   // gnuplot refused the script or its data (exit status not 0): a warning
+  kFailed,     // gnuplot exited with 0 but its picture is missing, empty or cut off (a full
+               // disk), or it could not be renamed into place: an output lost
 };
 
 /// Draws the picture `output` with gnuplot: `script_for(path)` must `set output` to the path
 /// it is given, a temporary name beside `output`. After gnuplot exits with 0 the picture is
 /// checked (there, not empty, and a complete PNG for .png: it ends with the IEND chunk), then
 /// renamed into place. kFailed leaves no file at `output` and sets `error`: "cannot write
-/// 'OUTPUT': why"; kNoGnuplot sets `error` to the warning. Never throws.
+/// 'OUTPUT': why"; kNotDrawn ("NAME: gnuplot failed: ...") and kNoGnuplot set `error` to the
+/// warning. Never throws.
 PlotResult plot_to_file(const std::filesystem::path& output,
                         const std::function<std::string(const std::filesystem::path&)>& script_for,
                         std::string& error);
