@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "command.hpp"
 #include "cropnav/core/evaluator.hpp"
@@ -18,6 +19,34 @@ namespace fs = std::filesystem;
 
 namespace cropnav::cli {
 
+namespace {
+
+/// write_run_plots joins one message per picture with "; ". "cannot write 'FILE': ..." is a
+/// picture lost (gnuplot's file cut off by a full disk): into `lost`. The others (no gnuplot,
+/// no samples, gnuplot refused the data) are warnings, as the plots are optional.
+void sort_plot_messages(const std::string& text, std::vector<std::string>& lost,
+                        std::string& warnings) {
+  std::vector<size_t> starts{0};
+  for (size_t at = text.find("; "); at != std::string::npos; at = text.find("; ", at + 2)) {
+    // Only where a picture's message begins: gnuplot's own text may hold "; " too.
+    if (text.compare(at + 2, 14, "cannot write '") == 0 ||
+        text.compare(at + 2, 13, "signals.png: ") == 0)
+      starts.push_back(at + 2);
+  }
+  for (size_t i = 0; i < starts.size(); ++i) {
+    const size_t end = i + 1 < starts.size() ? starts[i + 1] - 2 : text.size();
+    std::string piece = text.substr(starts[i], end - starts[i]);
+    piece.erase(piece.find_last_not_of("; ") + 1);
+    if (piece.empty()) continue;
+    if (piece.rfind("cannot write '", 0) == 0)
+      lost.push_back(piece);
+    else
+      warnings += (warnings.empty() ? "" : "; ") + piece;
+  }
+}
+
+}  // namespace
+
 FieldRun run_field_with_outputs(const Scenario& sc, const FieldRunOptions& options) {
   const std::string& out_dir = options.out_dir;
   tools::create_output_folder(out_dir);
@@ -32,30 +61,44 @@ FieldRun run_field_with_outputs(const Scenario& sc, const FieldRunOptions& optio
 
   StopToken token;
   FieldRun run;
+  std::vector<std::string> lost;  // "cannot write 'FILE': why" of each output lost
+  std::string warnings;
   {
     const tools::StopOnSignals signals(token);
     RunControl control;
     control.stop = &token;
     run.result = run_field(sc, observers, control);
-    tools::write_run_outputs(out_dir, options.scenario_label, sc.run.get_int("seed"), run.result);
+    std::string imagery_errors = imagery.finish();
+    if (!imagery_errors.empty())
+      lost.push_back(imagery_errors.substr(0, imagery_errors.size() - 1));
+    if (options.pictures) {
+      std::string why;
+      if (!tools::write_run_plots(out_dir, run.result.record, sc.backend_plugin->ground_truth(),
+                                  EvaluatorOptions{}.cover_radius_m, why))
+        sort_plot_messages(why, lost, warnings);
+    }
+    try {
+      tools::write_run_outputs(out_dir, options.scenario_label, sc.run.get_int("seed"), run.result,
+                               lost);
+    } catch (const tools::OutputError& e) {
+      run.outputs_lost = e.what();
+    }
   }
-  run.exit_code = run.result.stop.code == StopCode::kInterrupted ? exit_code_for_interrupt(token)
-                  : run.result.metrics.completed                 ? kExitOk
-                                                                 : kExitRuntime;
-  std::string picture_warnings = imagery.finish();
-  if (options.pictures) {
-    std::string warning;
-    if (!tools::write_run_plots(out_dir, run.result.record, sc.backend_plugin->ground_truth(),
-                                EvaluatorOptions{}.cover_radius_m, warning))
-      picture_warnings += warning;
-  }
-  if (!picture_warnings.empty()) {
-    std::cerr << "cropnav " << options.command << ": warning: " << picture_warnings << "\n";
+  run.exit_code = !run.outputs_lost.empty()                        ? kExitOutputLost
+                  : run.result.stop.code == StopCode::kInterrupted ? exit_code_for_interrupt(token)
+                  : run.result.metrics.completed                   ? kExitOk
+                                                                   : kExitRuntime;
+  if (!warnings.empty())
+    std::cerr << "cropnav " << options.command << ": warning: " << warnings << "\n";
+  if (!run.outputs_lost.empty()) {
+    std::istringstream lines(run.outputs_lost);
+    for (std::string line; std::getline(lines, line);)
+      std::cerr << "cropnav " << options.command << ": error: " << line << "\n";
   }
   if (!options.quiet) {
     tools::format_run_summary(run.result.metrics, run.result.record.has_truth, std::cout,
                               options.command);
-    std::cout << "  results in " << out_dir << "\n";
+    if (run.outputs_lost.empty()) std::cout << "  results in " << out_dir << "\n";
   }
   return run;
 }

@@ -31,3 +31,9 @@ add_subdirectory(report)
 cropnav_add_test(test_check_world SOURCES test_check_world.cpp)
 add_dependencies(test_check_world cropnav cropnav_backend_sim cropnav_detector_exg
                  cropnav_controller_ibvs cropnav_robot_husky cropnav_robot_bonnbot)
+
+# --- no silent data loss (issue 16): full disks (tmpfs), killed and interrupted sweeps, videos
+# of interrupted runs, detect's inputs -----------------------------------------------------------
+cropnav_add_test(test_outputs SOURCES test_outputs.cpp LIBS ${OpenCV_LIBS})
+add_dependencies(test_outputs cropnav cropnav_backend_sim cropnav_detector_exg
+                 cropnav_controller_ibvs cropnav_robot_husky)
