@@ -165,11 +165,13 @@ fs::path write_sweep(const fs::path& dir, int seeds) {
   return dir / "sweep.yaml";
 }
 
-/// The bytes (in whole pages) of every file under `dir`.
+/// The bytes (in whole pages) of every file under `dir` that the runs themselves write (each
+/// run's report.html page is written with the sweep's report, after the tables).
 std::uintmax_t pages_under(const fs::path& dir) {
   std::uintmax_t pages = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) pages += pages_of(e.file_size());
+    if (e.is_regular_file() && e.path().filename() != "report.html")
+      pages += pages_of(e.file_size());
   return pages;
 }
 
