@@ -165,7 +165,10 @@ class RunLoop {
       missed_camera_ = camera;
       return false;
     }
-    last = FrameStamp{true, frame.stamp_s};
+    // A stamp ahead of the backend's clock (a driver whose clock runs ahead, or an image that
+    // arrived before the run's clock started) counts as taken now: it must not make the frames
+    // after it look old.
+    last = FrameStamp{true, std::min(frame.stamp_s, backend_.now_s())};
     DetectOptions options;
     // The observers that want frames draw the vegetation mask (key frames, video).
     options.want_mask = std::any_of(observers_.begin(), observers_.end(),
