@@ -1,6 +1,9 @@
 # Robustness to a wrong row distance (paper Fig. 7 bottom): real rows 20-80 cm apart, the
 # navigation assumes 50 cm, once as the paper does (assumed) and once correcting the shift from
 # the neighbouring rows it sees (estimate). Paper: 100 % rows for 40-60 cm.
+# With the Husky (0.57 m track, 0.11 m wheels) the 25, 30 and 35 cm levels are refused at load
+# (exit 2): its wheels would run over the neighbouring rows. They show as failed runs, not as
+# navigation results; 20 cm passes with the wheels between the second rows.
 scenario: ../paper_test_field.yaml
 seeds: [0]
 run_time_limit_s: 900
