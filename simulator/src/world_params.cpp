@@ -62,6 +62,51 @@ void visit_params(WorldConfig& w, V& v) {
   v.field("weeds.radius_max_m", f.weed_radius_max_m, Unit{"m"}, Range{0.003, 0.5},
           "largest weed radius");
 
+  // Species, growth stage, per-plant variation, gap runs, weed placement and shapes.
+  v.choice("crop.species", f.species,
+           {{"beet", CropSpecies::kBeet},
+            {"maize", CropSpecies::kMaize},
+            {"lettuce", CropSpecies::kLettuce}},
+           "crop species: beet (rosette of lanceolate leaves), maize (stem with alternating "
+           "strap leaves), lettuce (broad rounded cupped leaves)");
+  v.field("crop.growth_stage", f.growth_stage, Unit{}, Range{0.0, 1.5},
+          "0 seedling ... 1 closed canopy (mean leaf reach 0.6 row spacings; beyond 1 keeps "
+          "growing); sets plant radius, leaf count and maize height, replacing "
+          "plants.radius_min/max_m and plants.leaves_min/max (unset: those as given)");
+  v.field("crop.size_variation", f.size_variation, Unit{}, Range{0.0, 0.9},
+          "with crop.growth_stage: plant radius uniform in mean·(1 ± this)");
+  v.field("crop.leaves_spread", f.leaves_spread, Unit{}, Range{0, 10},
+          "with crop.growth_stage: leaf count uniform in the stage's count ± this");
+  v.field("plants.tilt_std_deg", f.tilt_std_rad, Unit{"deg"}, Range{0.0, 45.0},
+          "lean of a plant from vertical: |N(0, std)|, in a uniform direction", kDegreesAsRadians);
+  v.field("plants.yellowing", f.yellowing, Unit{}, Range{0.0, 1.0},
+          "mean yellowing of the leaves (0 healthy green ... 1 yellow), per plant "
+          "U(0.5, 1.5)·this, older leaves more");
+  v.field("plants.gap_run_probability", f.gap_run_probability, Unit{}, Range{0.0, 1.0},
+          "probability that a run of missing plants starts at a plant position");
+  v.field("plants.gap_run_min_m", f.gap_run_min_m, Unit{"m"}, Range{0.0, 50.0},
+          "shortest run of missing plants (length along the row)");
+  v.field("plants.gap_run_max_m", f.gap_run_max_m, Unit{"m"}, Range{0.0, 50.0},
+          "longest run of missing plants");
+  v.field("weeds.in_row_density_per_m2", f.weed_in_row_density_per_m2, Unit{"1/m^2"},
+          Range{0.0, 500.0}, "weeds per square metre of the band along each row centre");
+  v.field("weeds.in_row_band_m", f.weed_in_row_band_m, Unit{"m"}, Range{0.0, 1.0},
+          "half-width of that band");
+  v.field("weeds.patch_density_per_m2", f.weed_patch_density_per_m2, Unit{"1/m^2"},
+          Range{0.0, 10.0}, "weed patches per square metre of field (Thomas cluster process)");
+  v.field("weeds.patch_radius_m", f.weed_patch_radius_m, Unit{"m"}, Range{0.01, 10.0},
+          "standard deviation of a weed's offset from its patch centre (x and y)");
+  v.field("weeds.patch_weeds_mean", f.weed_patch_mean_weeds, Unit{}, Range{0.0, 1000.0},
+          "mean number of weeds per patch (Poisson)");
+  v.field("weeds.share_rosette", f.weed_share_rosette, Unit{}, Range{0.0, 1000.0},
+          "relative share of small narrow-leaved rosettes among the weeds");
+  v.field("weeds.share_grass", f.weed_share_grass, Unit{}, Range{0.0, 1000.0},
+          "relative share of grass tufts (thin arching blades)");
+  v.field("weeds.share_broadleaf", f.weed_share_broadleaf, Unit{}, Range{0.0, 1000.0},
+          "relative share of broadleaf weeds (few broad ovate leaves)");
+  v.field("weeds.share_clover", f.weed_share_clover, Unit{}, Range{0.0, 1000.0},
+          "relative share of clover (trifoliate, round leaflets)");
+
   TerrainConfig& t = w.terrain;
   v.field("terrain.amplitude_m", t.amplitude_m, Unit{"m"}, Range{0.0, 2.0},
           "peak height of the terrain noise (0 = flat)");
@@ -170,6 +215,35 @@ void visit_params(SimBackendConfig& c, V& v) {
   v.field("render", c.render,
           "render the cameras; false: no EGL at all, grab() gives a uniform grey frame (for the "
           "simulation-only truth detector)");
+  v.group("camera", c.camera);
+}
+
+template <class V>
+void visit_params(CameraEffectsConfig& c, V& v) {
+  v.field("exposure_time_s", c.exposure_time_s, Unit{"s"}, Range{0.0, 0.2},
+          "shutter time before each capture; the camera's motion during it blurs the image "
+          "(0 = no motion blur)");
+  v.field("blur_samples", c.blur_samples, Unit{}, Range{2, 32},
+          "sub-frames rendered at poses spread over the exposure time and averaged (motion "
+          "blur only; each costs one render)");
+  v.field("ae_target_level", c.ae_target_level, Unit{"levels"}, Range{0.0, 250.0},
+          "auto-exposure: the gain adapts toward this mean brightness of the image (0 = off, "
+          "fixed gain 1)");
+  v.field("ae_time_constant_s", c.ae_time_constant_s, Unit{"s"}, Range{0.01, 60.0},
+          "auto-exposure: time constant of the gain's approach to its target (log domain)");
+  v.field("wb_drift_std", c.wb_drift_std, Unit{}, Range{0.0, 0.5},
+          "white balance: stationary standard deviation of the random drift of the log red "
+          "and blue gains (0 = off)");
+  v.field("wb_drift_time_s", c.wb_drift_time_s, Unit{"s"}, Range{0.1, 3600.0},
+          "white balance: correlation time of the drift");
+  v.field("full_well_e", c.full_well_e, Unit{"e-"}, Range{0.0, 1e6},
+          "shot noise: electrons at full scale (level 255) at gain 1; variance in levels^2 is "
+          "level * gain * 255 / full_well_e (0 = off)");
+  v.field("read_noise_levels", c.read_noise_levels, Unit{"levels"}, Range{0.0, 64.0},
+          "read noise: standard deviation of the signal-independent sensor noise, scaled by "
+          "the auto-exposure gain (adds to image_noise_std, which is not)");
+  v.field("jpeg_quality", c.jpeg_quality, Unit{}, Range{0, 100},
+          "JPEG-compress every frame at this quality (0 = off)");
 }
 
 const ParamSpecs& world_parameter_specs() {

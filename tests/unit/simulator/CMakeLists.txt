@@ -1,8 +1,10 @@
 # Simulator tests: field generator and terrain (library level), the sim backend through its
 # plugin interface (determinism, terrain, drive), rendering against the camera model, and the
 # `cropnav render` command.
-cropnav_add_test(test_sim_field SOURCES test_field.cpp test_terrain.cpp test_image_noise.cpp
-  LIBS cropnav_sim)
+cropnav_add_test(test_sim_field SOURCES test_field.cpp test_field_growth.cpp test_terrain.cpp
+  test_image_noise.cpp LIBS cropnav_sim)
+# The plant meshes' geometry (species, weed shapes) is tested on the simulator's own header.
+target_include_directories(test_sim_field PRIVATE ${PROJECT_SOURCE_DIR}/simulator/src)
 cropnav_add_test(test_sim_backend SOURCES test_sim_backend.cpp)
 cropnav_add_test(test_sim_render SOURCES test_render.cpp LIBS cropnav_sim)
 # Sun, sky, cast shadows and the ground's appearance, at the library level.
@@ -30,3 +32,12 @@ foreach(plugin cropnav_detector_exg cropnav_controller_ibvs)
     add_dependencies(test_sim_truth ${plugin})
   endif()
 endforeach()
+
+# The camera's image formation (camera_effects.hpp) and, through the backend, motion blur and
+# the lens seen by the exg detector and the navigation.
+cropnav_add_test(test_sim_camera_effects SOURCES test_camera_effects.cpp
+  LIBS cropnav_sim ${OpenCV_LIBS})
+add_dependencies(test_sim_camera_effects cropnav_backend_sim cropnav_robot_husky)
+if(TARGET cropnav_detector_exg)
+  add_dependencies(test_sim_camera_effects cropnav_detector_exg)
+endif()
