@@ -297,13 +297,9 @@ const ParamSpecs& world_parameter_specs() {
 }
 
 WorldConfig world_config_from(const ParamSet& world) {
-  WorldConfig w = config_from<WorldConfig>(world);
-  if (w.soil.stone_size_min_m > w.soil.stone_size_max_m) {
-    throw std::invalid_argument(
-        "world: soil.stone_size_min_m (" + std::to_string(w.soil.stone_size_min_m) +
-        ") exceeds soil.stone_size_max_m (" + std::to_string(w.soil.stone_size_max_m) + ")");
-  }
-  return w;
+  // Cross-key rules (min <= max, ...) are the backend's validate_world (world_validation.cpp),
+  // located at the key that broke them.
+  return config_from<WorldConfig>(world);
 }
 
 const ParamSpecs& backend_parameter_specs() {

@@ -161,6 +161,19 @@ std::vector<ParamIssue> validate_world(const WorldConfig& world, const RobotDesc
   order("plants.radius_min_m", c.radius_min_m, "plants.radius_max_m", c.radius_max_m, " m");
   order("plants.leaves_min", c.leaves_min, "plants.leaves_max", c.leaves_max, "");
   order("weeds.radius_min_m", c.weed_radius_min_m, "weeds.radius_max_m", c.weed_radius_max_m, " m");
+  order("plants.gap_run_min_m", c.gap_run_min_m, "plants.gap_run_max_m", c.gap_run_max_m, " m");
+  order("soil.stone_size_min_m", world.soil.stone_size_min_m, "soil.stone_size_max_m",
+        world.soil.stone_size_max_m, " m");
+  const bool any_weeds = c.weed_density_per_m2 > 0.0 || c.weed_in_row_density_per_m2 > 0.0 ||
+                         c.weed_patch_density_per_m2 > 0.0;
+  if (any_weeds &&
+      !(c.weed_share_rosette + c.weed_share_grass + c.weed_share_broadleaf + c.weed_share_clover >
+        0.0)) {
+    issues.push_back({"weeds.share_rosette",
+                      "all four weed shape shares are 0 but the field has weeds; give at least "
+                      "one shape a share",
+                      {"weeds.share_grass", "weeds.share_broadleaf", "weeds.share_clover"}});
+  }
   if (!arc_ok(c)) {
     issues.push_back({"field.arc_radius_m",
                       num(c.arc_radius_m) + " m must exceed half of field.row_length_m (" +

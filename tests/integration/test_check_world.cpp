@@ -196,3 +196,23 @@ TEST_CASE("check: a world estimated to need too much memory is refused fast and 
   CHECK(weeds.cpu_seconds < 1.0);
   CHECK(weeds.max_rss_mb < 200.0);
 }
+
+TEST_CASE("check: the field-condition keys' min/max pairs are refused at the key",
+          "[check][world]") {
+  struct Case {
+    std::string sets, key;
+  };
+  for (const Case& c :
+       {Case{"--set world.plants.gap_run_min_m=0.9 --set world.plants.gap_run_max_m=0.2",
+             "plants.gap_run_min_m"},
+        Case{"--set world.soil.stone_size_min_m=0.2 --set world.soil.stone_size_max_m=0.1",
+             "soil.stone_size_min_m"},
+        Case{"--set world.weeds.density_per_m2=5 --set world.weeds.share_rosette=0",
+             "weeds.share_rosette"}}) {
+    INFO(c.sets);
+    const Result r = cropnav("check " + kWorlds + "tiny.yaml " + c.sets);
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("--set world." + c.key) != std::string::npos);
+  }
+}

@@ -11,6 +11,7 @@ cropnav_add_test(test_sim_faults SOURCES test_sensor_faults.cpp LIBS cropnav_sim
 cropnav_add_test(test_sim_render SOURCES test_render.cpp LIBS cropnav_sim)
 # Sun, sky, cast shadows and the ground's appearance, at the library level.
 cropnav_add_test(test_sim_shadows SOURCES test_shadows.cpp LIBS cropnav_sim)
+target_include_directories(test_sim_shadows PRIVATE ${PROJECT_SOURCE_DIR}/simulator/src)
 foreach(t test_sim_backend test_sim_render)
   add_dependencies(${t} cropnav_backend_sim cropnav_robot_husky cropnav_robot_bonnbot)
 endforeach()

@@ -2,6 +2,7 @@
 // overcast light casts none, the colour temperature tints the light, the soil features are
 // seeded, and bad light/soil values are refused. Tiny scenes at low resolution, straight-down
 // camera, uniform soil so pixel statistics at projected points are meaningful.
+#include <algorithm>
 #include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include "cropnav/simulator/renderer.hpp"
 #include "cropnav/simulator/terrain.hpp"
 #include "cropnav/simulator/world_params.hpp"
+#include "world_validation.hpp"
 
 using namespace cropnav;
 
@@ -256,7 +258,12 @@ TEST_CASE("bad light and soil values are refused, naming the key", "[render]") {
       specs,
       {parse_override("soil.stone_size_min_m=0.05"), parse_override("soil.stone_size_max_m=0.02")},
       "world");
-  CHECK_THROWS_WITH(sim::world_config_from(swapped), Catch::Contains("soil.stone_size_min_m"));
+  // A cross-key rule: the backend's world validation names the key (exit 2 at load).
+  const std::vector<cropnav::ParamIssue> issues =
+      sim::validate_world(sim::world_config_from(swapped), cropnav::RobotDescription{}, true, 1e12);
+  CHECK(std::any_of(issues.begin(), issues.end(), [](const cropnav::ParamIssue& issue) {
+    return issue.key == "soil.stone_size_min_m";
+  }));
   // The defaults: sun with shadows, white light.
   const sim::WorldConfig w = sim::world_config_from(world("light.ambient=0.35"));
   CHECK(w.light.sky == sim::Sky::kSun);
