@@ -12,8 +12,8 @@
 namespace cropnav {
 
 /// The first document of `text` (a null node for an empty stream). `second_document` gets the
-/// position of a second document's root node when there is one. Throws YAML::Exception (syntax errors, with
-/// their mark), also YAML::ParserException where the parser is stuck on a token.
+/// position of a second document's root node when there is one. Throws YAML::Exception (syntax
+/// errors, with their mark), also YAML::ParserException where the parser is stuck on a token.
 YAML::Node load_first_yaml_document(const std::string& text,
                                     std::optional<YAML::Mark>& second_document);
 
