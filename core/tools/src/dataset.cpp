@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <ostream>
 #include <sstream>
@@ -115,14 +114,6 @@ cv::Mat to_bgr(const ImageView& view) {
     bgr = wrapped.clone();
   }
   return bgr;
-}
-
-void write_png_checked(const cv::Mat& image, const std::filesystem::path& path) {
-  std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", image, bytes))
-    throw std::runtime_error("cannot encode '" + path.string() + "' as PNG");
-  write_text_file(path,
-                  std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 void draw_ground_truth(cv::Mat& image, const CrbdGroundTruth& gt) {
@@ -311,7 +302,7 @@ DatasetSummary write_dataset(const Scenario& scenario, const std::filesystem::pa
       image = scaled;
     }
     const std::string name = number_name(i, options.count);
-    write_png_checked(image, summary.images_dir / (name + ".png"));
+    write_image_file(summary.images_dir / (name + ".png"), image);
     write_text_file(summary.gt_dir / (name + ".crp"), crp_text(gt));
     if (preview.size() < 12) {
       cv::Mat marked = image.clone();
@@ -341,7 +332,7 @@ DatasetSummary write_dataset(const Scenario& scenario, const std::filesystem::pa
       const int r = static_cast<int>(k) / cols, c = static_cast<int>(k) % cols;
       preview[k].copyTo(sheet(cv::Rect(c * tile.width, r * tile.height, tile.width, tile.height)));
     }
-    write_png_checked(sheet, dir / "preview.png");
+    write_image_file(dir / "preview.png", sheet);
   }
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return summary;
