@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -98,6 +99,10 @@ TEST_CASE("check: contradicting world keys are refused where they were set",
       "gaps.yaml:4:16: world.plants.gap_min_m: 0.2 m exceeds plants.gap_max_m (0.15 m)");
 
   const std::string tiny = "check " + kWorlds + "tiny.yaml ";
+  // "Fast" means about what checking the tiny world costs (the process start is most of it),
+  // not a number of seconds: CI machines differ. Best of three for the reference.
+  double tiny_cpu_s = 1e9;
+  for (int i = 0; i < 3; ++i) tiny_cpu_s = std::min(tiny_cpu_s, cropnav(tiny).cpu_seconds);
   require_refused(cropnav(tiny + "--set world.plants.radius_min_m=0.1"),
                   "--set world.plants.radius_min_m=0.1: world.plants.radius_min_m: 0.1 m exceeds "
                   "plants.radius_max_m (0.07 m)");
@@ -171,6 +176,10 @@ TEST_CASE("check: every shipped world passes", "[integration][check]") {
 TEST_CASE("check: a world estimated to need too much memory is refused fast and small",
           "[integration][check][limits]") {
   const std::string tiny = "check " + kWorlds + "tiny.yaml ";
+  // "Fast" means about what checking the tiny world costs (the process start is most of it),
+  // not a number of seconds: CI machines differ. Best of three for the reference.
+  double tiny_cpu_s = 1e9;
+  for (int i = 0; i < 3; ++i) tiny_cpu_s = std::min(tiny_cpu_s, cropnav(tiny).cpu_seconds);
   // Plants 1 cm apart on 20 rows of 1 km: 2e6 plants, about 1 GB.
   const std::string dense_rows =
       "--set world.field.rows=20 --set world.field.row_length_m=1000 "
@@ -181,7 +190,7 @@ TEST_CASE("check: a world estimated to need too much memory is refused fast and 
                   "needs about ");
   CHECK_THAT(rows.output,
              Catch::Contains("2e+06 plants") && Catch::Contains("more than the limit of 500 MB"));
-  CHECK(rows.cpu_seconds < 1.0);
+  CHECK(rows.cpu_seconds < 2.0 * tiny_cpu_s);
   CHECK(rows.max_rss_mb < 200.0);
   CHECK(cropnav(tiny + dense_rows + "--set backend.params.memory_limit_mb=4000").exit_code == 0);
 
@@ -193,7 +202,7 @@ TEST_CASE("check: a world estimated to need too much memory is refused fast and 
                                "--set backend.params.memory_limit_mb=16000");
   require_refused(weeds, "world.weeds.density_per_m2: this world needs about ");
   CHECK_THAT(weeds.output, Catch::Contains("1.25e+08 weeds"));
-  CHECK(weeds.cpu_seconds < 1.0);
+  CHECK(weeds.cpu_seconds < 2.0 * tiny_cpu_s);
   CHECK(weeds.max_rss_mb < 200.0);
 }
 

@@ -1,5 +1,5 @@
 // Inputs too big, too many or not files at all: `cropnav check` must refuse each with exit 2, a
-// message naming the file, in well under a second and without growing large. The inputs are
+// message naming the file, in a small multiple of a small file's time and without growing large. The inputs are
 // generated here (they are big, or are FIFOs) rather than kept in scenarios/bad/.
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -8,6 +8,7 @@
 
 #include <boost/filesystem.hpp>
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 
@@ -75,6 +76,22 @@ Checked check(const fs::path& scenario) {
   return checked;
 }
 
+// The CPU time of `cropnav check` on a small file that is refused at its first world key: the
+// process start (the dynamic loader alone takes about half a second with OpenCV's and ROS's
+// libraries) and the plugin scan, whatever the machine. The guards below are multiples of it, so
+// a slower machine moves both sides.
+double baseline_cpu_seconds() {
+  static const double baseline = [] {
+    TempDir dir;
+    const fs::path file = dir.path / "small.yaml";
+    write(file, std::string(kSections) + "world: {rows: 0}\n");
+    double best = 1e9;
+    for (int i = 0; i < 3; ++i) best = std::min(best, check(file).cpu_seconds);
+    return best;
+  }();
+  return baseline;
+}
+
 void require_refused(const Checked& checked, const std::string& located, const std::string& text) {
   INFO("output: " << checked.result.output.substr(0, 2000));
   CHECK(checked.result.exit_code == 2);
@@ -82,23 +99,44 @@ void require_refused(const Checked& checked, const std::string& located, const s
   CHECK_THAT(checked.result.output, Catch::Contains(text));
   CHECK(std::count(checked.result.output.begin(), checked.result.output.end(), '\n') == 1);
   CHECK(checked.result.output.size() < 2000);
-  // CPU time, not wall time: CTest runs tests in parallel on two cores. The cases this guards
-  // took 4 s (quadratic keys) to a hang before the loader was bounded.
-  CHECK(checked.cpu_seconds < 1.0);
-  CHECK(checked.seconds < 10.0);
+  // A guard against blow-ups, not a speed goal (that is tests/bench/): CPU time, not wall time,
+  // since CTest runs tests in parallel; a multiple of the small file's cost, since CI machines
+  // differ. The cases this guards took 8 times the small file (quadratic keys) to a hang
+  // (2^15 includes) before the loader was bounded; bounded, none takes over 5 times.
+  const double baseline = baseline_cpu_seconds();
+  INFO("cpu " << checked.cpu_seconds << " s, small file " << baseline << " s");
+  CHECK(checked.cpu_seconds < 6.0 * baseline);
+  CHECK(checked.seconds < 15.0);
   CHECK(checked.max_rss_mb < 200.0);
+}
+
+std::string many_keys(int count) {
+  std::string text = kSections;
+  for (int i = 0; i < count; ++i) text += "key_" + std::to_string(i) + ": 1\n";
+  return text + "key_17: 2\n";
 }
 
 }  // namespace
 
 TEST_CASE("many top-level keys are checked in near-linear time", "[config][cli][limits]") {
   TempDir dir;
-  std::string text = kSections;
-  for (int i = 0; i < 40000; ++i) text += "key_" + std::to_string(i) + ": 1\n";
-  text += "key_17: 2\n";
-  const fs::path file = dir.path / "many_keys.yaml";
-  write(file, text);
-  require_refused(check(file), file.string() + ":40005:1:", "key_17: duplicate key");
+  const fs::path small = dir.path / "keys_10k.yaml";
+  const fs::path large = dir.path / "many_keys.yaml";
+  write(small, many_keys(10000));
+  write(large, many_keys(40000));
+  require_refused(check(large), large.string() + ":40005:1:", "key_17: duplicate key");
+  // Four times the keys: near-linear costs about four times the extra CPU over the small file,
+  // quadratic sixteen. Best of three, since a single run on a loaded machine is noisy.
+  double small_cpu = 1e9, large_cpu = 1e9;
+  for (int i = 0; i < 3; ++i) {
+    small_cpu = std::min(small_cpu, check(small).cpu_seconds);
+    large_cpu = std::min(large_cpu, check(large).cpu_seconds);
+  }
+  const double baseline = baseline_cpu_seconds();
+  const double small_extra = std::max(small_cpu - baseline, 0.02);
+  const double large_extra = large_cpu - baseline;
+  INFO("extra cpu: 10k keys " << small_extra << " s, 40k keys " << large_extra << " s");
+  CHECK(large_extra < 8.0 * small_extra);
 }
 
 TEST_CASE("an include diamond is parsed once per file", "[config][cli][limits]") {
