@@ -1,14 +1,14 @@
 // Inputs too big, too many or not files at all: `cropnav check` must refuse each with exit 2, a
-// message naming the file, in a small multiple of a small file's time and without growing large. The inputs are
+// message naming the file, without a blow-up in time and without growing large. The inputs are
 // generated here (they are big, or are FIFOs) rather than kept in scenarios/bad/.
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <boost/filesystem.hpp>
 #include <catch2/catch.hpp>
-#include <algorithm>
 #include <chrono>
 #include <fstream>
 
@@ -76,18 +76,23 @@ Checked check(const fs::path& scenario) {
   return checked;
 }
 
-// The CPU time of `cropnav check` on a small file that is refused at its first world key: the
-// process start (the dynamic loader alone takes about half a second with OpenCV's and ROS's
-// libraries) and the plugin scan, whatever the machine. The guards below are multiples of it, so
-// a slower machine moves both sides.
+// Best-of-three CPU time of `cropnav check FILE`: one run on a loaded machine is noisy.
+double best_cpu_seconds(const fs::path& file) {
+  double best = 1e9;
+  for (int i = 0; i < 3; ++i) best = std::min(best, check(file).cpu_seconds);
+  return best;
+}
+
+// The CPU time of `cropnav check` on a small file refused at its first world key: the process
+// start (the dynamic loader) and the plugin scan. Costs are compared with it or with another
+// input in the same test, never with a number of seconds, since CI machines differ in speed
+// (speed goals live in tests/bench/).
 double baseline_cpu_seconds() {
   static const double baseline = [] {
     TempDir dir;
     const fs::path file = dir.path / "small.yaml";
     write(file, std::string(kSections) + "world: {rows: 0}\n");
-    double best = 1e9;
-    for (int i = 0; i < 3; ++i) best = std::min(best, check(file).cpu_seconds);
-    return best;
+    return best_cpu_seconds(file);
   }();
   return baseline;
 }
@@ -99,13 +104,10 @@ void require_refused(const Checked& checked, const std::string& located, const s
   CHECK_THAT(checked.result.output, Catch::Contains(text));
   CHECK(std::count(checked.result.output.begin(), checked.result.output.end(), '\n') == 1);
   CHECK(checked.result.output.size() < 2000);
-  // A guard against blow-ups, not a speed goal (that is tests/bench/): CPU time, not wall time,
-  // since CTest runs tests in parallel; a multiple of the small file's cost, since CI machines
-  // differ. The cases this guards took 8 times the small file (quadratic keys) to a hang
-  // (2^15 includes) before the loader was bounded; bounded, none takes over 5 times.
-  const double baseline = baseline_cpu_seconds();
-  INFO("cpu " << checked.cpu_seconds << " s, small file " << baseline << " s");
-  CHECK(checked.cpu_seconds < 6.0 * baseline);
+  // Hang guards only (the unbounded loader took 16 s to forever on these inputs; bounded, each
+  // takes about a second at most): CPU time, not wall time, since CTest runs tests in parallel.
+  INFO("cpu " << checked.cpu_seconds << " s, wall " << checked.seconds << " s");
+  CHECK(checked.cpu_seconds < 10.0);
   CHECK(checked.seconds < 15.0);
   CHECK(checked.max_rss_mb < 200.0);
 }
@@ -127,11 +129,8 @@ TEST_CASE("many top-level keys are checked in near-linear time", "[config][cli][
   require_refused(check(large), large.string() + ":40005:1:", "key_17: duplicate key");
   // Four times the keys: near-linear costs about four times the extra CPU over the small file,
   // quadratic sixteen. Best of three, since a single run on a loaded machine is noisy.
-  double small_cpu = 1e9, large_cpu = 1e9;
-  for (int i = 0; i < 3; ++i) {
-    small_cpu = std::min(small_cpu, check(small).cpu_seconds);
-    large_cpu = std::min(large_cpu, check(large).cpu_seconds);
-  }
+  const double small_cpu = best_cpu_seconds(small);
+  const double large_cpu = best_cpu_seconds(large);
   const double baseline = baseline_cpu_seconds();
   const double small_extra = std::max(small_cpu - baseline, 0.02);
   const double large_extra = large_cpu - baseline;
@@ -153,6 +152,18 @@ TEST_CASE("an include diamond is parsed once per file", "[config][cli][limits]")
   // deepest file.
   const fs::path last = dir.path / ("level_" + std::to_string(depth) + ".yaml");
   require_refused(check(dir.path / "level_0.yaml"), last.string() + ":5:", "world.rows");
+  // The same files as a chain (each included once) cost the same as the diamond with the
+  // cache; without it the diamond's 2^15 loads cost seconds.
+  for (int i = 0; i < depth; ++i) {
+    write(dir.path / ("chain_" + std::to_string(i) + ".yaml"),
+          "include: [chain_" + std::to_string(i + 1) + ".yaml]\n");
+  }
+  write(dir.path / ("chain_" + std::to_string(depth) + ".yaml"),
+        std::string(kSections) + "world: {rows: 0}\n");
+  const double diamond_cpu = best_cpu_seconds(dir.path / "level_0.yaml");
+  const double chain_cpu = best_cpu_seconds(dir.path / "chain_0.yaml");
+  INFO("cpu: diamond " << diamond_cpu << " s, chain " << chain_cpu << " s");
+  CHECK(diamond_cpu < 1.5 * chain_cpu + 0.05);
 }
 
 TEST_CASE("includes nested too deeply are refused", "[config][cli][limits]") {
@@ -186,6 +197,10 @@ TEST_CASE("a file over the size limit is refused before parsing", "[config][cli]
   const fs::path big = dir.path / "big.yaml";
   write(big, std::string(kSections) + "# " + std::string(5 << 20, 'x') + "\n");
   require_refused(check(big), big.string() + ":", "larger than 4194304 bytes");
+  // Before parsing: about what a small file costs (parsing 5 MB would cost seconds).
+  const double big_cpu = best_cpu_seconds(big);
+  INFO("cpu: 5 MB file " << big_cpu << " s, small file " << baseline_cpu_seconds() << " s");
+  CHECK(big_cpu < 1.5 * baseline_cpu_seconds() + 0.05);
 }
 
 TEST_CASE("errors quote input back only as a short escaped excerpt", "[config][cli][limits]") {
