@@ -35,7 +35,9 @@ add_compile_options(-Wall -Wextra)
 find_package(Boost 1.74 REQUIRED COMPONENTS program_options filesystem)
 find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+# No videoio: its ~240 shared libraries (ffmpeg, gstreamer) cost every process start ~0.2 s of
+# symbol lookups. `--video` has its own AVI writer; tests that read videos link opencv_videoio.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Threads REQUIRED)
 
 # Builds one plugin library libcropnav_<kind>_<name>.so into build/lib/cropnav with hidden

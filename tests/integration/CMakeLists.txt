@@ -34,6 +34,6 @@ add_dependencies(test_check_world cropnav cropnav_backend_sim cropnav_detector_e
 
 # --- no silent data loss (issue 16): full disks (tmpfs), killed and interrupted sweeps, videos
 # of interrupted runs, detect's inputs -----------------------------------------------------------
-cropnav_add_test(test_outputs SOURCES test_outputs.cpp LIBS ${OpenCV_LIBS})
+cropnav_add_test(test_outputs SOURCES test_outputs.cpp LIBS ${OpenCV_LIBS} opencv_videoio)
 add_dependencies(test_outputs cropnav cropnav_backend_sim cropnav_detector_exg
                  cropnav_controller_ibvs cropnav_robot_husky)

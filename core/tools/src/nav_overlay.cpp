@@ -112,13 +112,6 @@ Image draw_navigation_overlay(const OverlayInput& input) {
                                   PixelFormat::kBgr8, input.stamp_s});
 }
 
-}  // namespace cropnav::tools
-
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
-
-namespace cropnav::tools {
-
 RunImagery::RunImagery(std::string out_dir, bool key_frames, std::string video_path, double fps)
     : out_dir_(std::move(out_dir)),
       key_frames_pending_(key_frames),
@@ -198,72 +191,35 @@ void RunImagery::pick_key_frames(double stamp_s, NavState state) {
 }
 
 void RunImagery::append_video(const Tick& tick) {
+  if (video_failed_) return;
   const cv::Mat overlay = draw(tick);
-  auto* writer = static_cast<cv::VideoWriter*>(video_);
-  if (writer == nullptr) {
-    // Written aside and renamed into place once closed and read back (finish()).
-    video_temporary_ = temporary_name_for(video_path_).string();
-    writer = new cv::VideoWriter(video_temporary_, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                                 fps_, overlay.size(), true);
-    video_ = writer;
-    video_width_px_ = overlay.cols;
-    video_height_px_ = overlay.rows;
-    if (!writer->isOpened()) errors_ += "cannot write '" + video_path_ + "': cannot open it\n";
-  }
-  if (writer->isOpened()) {
+  try {
+    // Written aside and renamed into place once closed (finish()).
+    if (!video_)
+      video_ = std::make_unique<MjpegAviWriter>(video_path_, overlay.cols, overlay.rows, fps_);
     // Front and back cameras may differ in size: every video frame has the first one's.
-    const cv::Size size(video_width_px_, video_height_px_);
+    const cv::Size size(video_->width_px(), video_->height_px());
     cv::Mat frame = overlay;
     if (overlay.size() != size) cv::resize(overlay, frame, size);
-    writer->write(frame);
-    ++video_frames_;
+    video_->add_frame(frame);
+  } catch (const OutputError& e) {
+    // The writer has removed what it wrote; the rest of the run goes on without a video.
+    errors_ += std::string(e.what()) + "\n";
+    video_.reset();
+    video_failed_ = true;
   }
 }
-
-namespace {
-
-/// Why the closed video at `path` is not the `frames` frames written ("" when it is): OpenCV's
-/// writer reports no write errors, so a full disk shows only in the file read back.
-std::string unreadable_video(const std::string& path, int frames) {
-  cv::VideoCapture capture(path, cv::CAP_OPENCV_MJPEG);
-  if (!capture.isOpened()) return "the closed video can not be opened again";
-  const int stored = static_cast<int>(capture.get(cv::CAP_PROP_FRAME_COUNT));
-  if (stored != frames) {
-    return "the closed video holds " + std::to_string(stored) + " of the " +
-           std::to_string(frames) + " frames written";
-  }
-  cv::Mat frame;
-  if (frames > 0 &&
-      (!capture.set(cv::CAP_PROP_POS_FRAMES, frames - 1) || !capture.read(frame) || frame.empty()))
-    return "the last frame of the closed video can not be decoded";
-  return "";
-}
-
-}  // namespace
 
 void RunImagery::on_stop(const StopReason& /*reason*/) { finish(); }
 
 std::string RunImagery::finish() {
-  if (auto* writer = static_cast<cv::VideoWriter*>(video_)) {
-    const bool opened = writer->isOpened();
-    writer->release();
-    delete writer;
-    video_ = nullptr;
-    std::error_code ignored;
-    const std::string why = opened ? unreadable_video(video_temporary_, video_frames_) : "";
-    if (!opened) {
-      std::filesystem::remove(video_temporary_, ignored);
-    } else if (!why.empty()) {
-      std::filesystem::remove(video_temporary_, ignored);
-      std::filesystem::remove(video_path_, ignored);
-      errors_ += "cannot write '" + video_path_ + "': " + why + "\n";
-    } else {
-      try {
-        commit_file(video_temporary_, video_path_);
-      } catch (const OutputError& e) {
-        errors_ += std::string(e.what()) + "\n";
-      }
+  if (video_) {
+    try {
+      video_->close();
+    } catch (const OutputError& e) {
+      errors_ += std::string(e.what()) + "\n";
     }
+    video_.reset();
   }
   return errors_;
 }

@@ -3,11 +3,13 @@
 // bottom centre of the image). Used for camera_*.png key frames and `cropnav run --video`.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "cropnav/core/navigation.hpp"
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/core/run_loop.hpp"
+#include "cropnav/tools/mjpeg_avi.hpp"
 
 namespace cropnav::tools {
 
@@ -26,9 +28,9 @@ Image draw_navigation_overlay(const OverlayInput& input);
 
 /// Camera pictures of a run, as a run observer: camera_*.png at the key moments (following a
 /// row, the row end, exiting the row, right after the window shift; first occurrence of each)
-/// and, optionally, the whole overlay stream as an MJPEG .avi, each written aside and renamed
-/// into place only when whole. It wants frames only while
-/// something is to be drawn, so a run without pictures pays nothing.
+/// and, optionally, the whole overlay stream as an MJPEG .avi (MjpegAviWriter), each written aside
+/// and renamed into place only when whole. It wants frames only while something is to be drawn, so
+/// a run without pictures pays nothing.
 class RunImagery final : public RunObserver {
  public:
   /// video_path empty: no video. fps: the control rate.
@@ -47,9 +49,9 @@ class RunImagery final : public RunObserver {
   void on_tick(const TickView& tick) override;
   /// Closes the video.
   void on_stop(const StopReason& reason) override;
-  /// Closes the video, reads it back (every frame there, the last one decodes) and renames it
-  /// into place. Returns the outputs lost, one "cannot write 'FILE': why\n" each ("" when every
-  /// picture and the video were written whole).
+  /// Closes the video (index and header written, every write and the close checked) and renames
+  /// it into place. Returns the outputs lost, one "cannot write 'FILE': why\n" each ("" when
+  /// every picture and the video were written whole).
   std::string finish();
 
   // What one tick's picture is drawn from (public for the drawing helpers in the .cpp).
@@ -80,10 +82,8 @@ class RunImagery final : public RunObserver {
   double follow_since_s_ = -1.0;
   bool saved_follow_ = false, saved_row_end_ = false, saved_exit_ = false, saved_shift_ = false;
   double window_width_m_ = 0.25;
-  void* video_ = nullptr;        // cv::VideoWriter, kept out of this header
-  std::string video_temporary_;  // the video while it is written
-  int video_width_px_ = 0, video_height_px_ = 0;
-  int video_frames_ = 0;
+  std::unique_ptr<MjpegAviWriter> video_;  // open from the first video frame to finish()
+  bool video_failed_ = false;              // lost: named in errors_, not written again
   std::string errors_;
 };
 
