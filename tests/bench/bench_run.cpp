@@ -5,7 +5,8 @@
 // its metrics.json; arg 1 runs the render-free mode (truth detector, backend.params.render
 // false) instead.
 // BM_TickStages: one control tick taken apart: physics (12 steps at 240 Hz), render (GL calls
-// and rasterising), readback (glReadPixels and RGBA -> RGB), image noise (sigma 5), exg detect.
+// and rasterising; shadow_pass_ms: the GL calls of the sun's depth pass, part of it), readback
+// (glReadPixels and RGBA -> RGB), image noise (sigma 5), exg detect.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
@@ -97,7 +98,7 @@ void BM_TickStages(benchmark::State& state) {
   const WheelCommand wheels = robot->mix(VelocityCommand{0.5, 0.0});
   Image image;
   Detections detections;
-  double physics_s = 0, render_s = 0, readback_s = 0, noise_s = 0, detect_s = 0;
+  double physics_s = 0, render_s = 0, shadow_s = 0, readback_s = 0, noise_s = 0, detect_s = 0;
   int ticks = 0;
   for (auto _ : state) {
     if (physics->robot_pose().x_m > config.row_length_m - 1.0) {
@@ -115,6 +116,7 @@ void BM_TickStages(benchmark::State& state) {
     renderer.render_camera(description.front_camera, T, 1.0, image);
     const sim::RenderStats& s = renderer.last_stats();
     render_s += s.submit_s + s.raster_s;
+    shadow_s += s.shadow_s;
     readback_s += s.readback_s + s.convert_s;
     t0 = Clock::now();
     noise.apply(image, rng);
@@ -128,12 +130,14 @@ void BM_TickStages(benchmark::State& state) {
   const double ms = 1e3 / std::max(1, ticks);
   state.counters["physics_ms"] = physics_s * ms;
   state.counters["render_ms"] = render_s * ms;
+  state.counters["shadow_pass_ms"] = shadow_s * ms;
   state.counters["readback_ms"] = readback_s * ms;
   state.counters["noise_ms"] = noise_s * ms;
   state.counters["detect_ms"] = detect_s * ms;
   state.SetLabel(context->description());
 }
-BENCHMARK(BM_TickStages)->Unit(benchmark::kMillisecond)->UseRealTime();
+// CPU: the whole process's (llvmpipe's raster threads included).
+BENCHMARK(BM_TickStages)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace
 

@@ -129,11 +129,12 @@ void BM_RenderFrame(benchmark::State& state) {
   const double y = field.rows[field.rows.size() / 2].lateral_m;
   const double T[16] = {1, 0, 0, 10.0, 0, 1, 0, y, 0, 0, 1, 0, 0, 0, 0, 1};
   Image image;
-  double submit_s = 0, raster_s = 0, readback_s = 0, convert_s = 0;
+  double submit_s = 0, raster_s = 0, readback_s = 0, convert_s = 0, shadow_s = 0;
   for (auto _ : state) {
     renderer.render_camera(camera, T, 1.0, image);
     benchmark::DoNotOptimize(image.pixels.data());
     const sim::RenderStats& s = renderer.last_stats();
+    shadow_s += s.shadow_s;
     submit_s += s.submit_s;
     raster_s += s.raster_s;
     readback_s += s.readback_s;
@@ -141,6 +142,7 @@ void BM_RenderFrame(benchmark::State& state) {
   }
   const double per_frame_ms =
       1e3 / static_cast<double>(std::max<std::int64_t>(1, state.iterations()));
+  state.counters["shadow_ms"] = shadow_s * per_frame_ms;
   state.counters["submit_ms"] = submit_s * per_frame_ms;
   state.counters["raster_ms"] = raster_s * per_frame_ms;
   state.counters["readback_ms"] = readback_s * per_frame_ms;
@@ -152,7 +154,8 @@ void BM_RenderFrame(benchmark::State& state) {
   state.counters["plants"] = static_cast<double>(field.plants.size());
 }
 // rows, shadows (the shadow map's depth pass and lookup), soil (texture, stones, straw, wet
-// patches, tramlines).
+// patches, tramlines). The CPU column is the whole process's: llvmpipe rasterises on its own
+// threads, so the calling thread's time alone hides most of a frame's cost.
 BENCHMARK(BM_RenderFrame)
     ->Args({4, 0, 0})
     ->Args({4, 1, 0})
@@ -162,6 +165,7 @@ BENCHMARK(BM_RenderFrame)
     ->Args({200, 1, 0})
     ->ArgNames({"rows", "shadows", "soil"})
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 
 // The same frame on the default 8-row field with its crop at a growth stage (stage·100; -1:
