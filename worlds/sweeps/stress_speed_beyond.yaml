@@ -1,0 +1,14 @@
+# Stress: 1.25 m/s, beyond the issue's range and the robots' own limits: both robots' speed
+# limit raised to 1.25 m/s and their wheel speed limit to 9 rad/s (Husky 1.49 m/s, self-built
+# robot's wheels alike) so that the command is not clipped. Hypothetical robots, to see how the
+# navigation breaks when the row end comes faster.
+# Part of the stress suite (worlds/stress/README.md): the straight 4-row stress field.
+scenario: ../stress/speed.yaml
+seeds: [0]
+run_time_limit_s: 900
+set:
+  navigation.forward_speed_mps: 1.25
+  robot.params.max_speed_mps: 1.25
+  robot.params.max_wheel_speed_radps: 9
+grid:
+  robot.plugin: [husky, bonnbot]
