@@ -37,3 +37,8 @@ add_dependencies(test_check_world cropnav cropnav_backend_sim cropnav_detector_e
 cropnav_add_test(test_outputs SOURCES test_outputs.cpp LIBS ${OpenCV_LIBS})
 add_dependencies(test_outputs cropnav cropnav_backend_sim cropnav_detector_exg
                  cropnav_controller_ibvs cropnav_robot_husky)
+
+# --- stress suite (issue 12): every worlds/stress file and stress sweep run passes `cropnav check`
+cropnav_add_test(test_stress_files SOURCES test_stress_files.cpp LIBS cropnav::tools)
+add_dependencies(test_stress_files cropnav cropnav_backend_sim cropnav_detector_exg
+                 cropnav_controller_ibvs cropnav_robot_husky cropnav_robot_bonnbot)

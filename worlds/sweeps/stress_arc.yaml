@@ -1,5 +1,5 @@
 # Stress: arc-shaped rows, 10 m radius (in range) and 5 m (beyond).
-# Part of the stress suite (worlds/stress/README.md): the straight 4-row stress field, both
+# Part of the stress suite (worlds/stress/README.md): the 4-row stress field with arc-shaped rows, both
 # robots, the issue's limit and beyond it.
 scenario: ../stress/arc.yaml
 seeds: [0]
