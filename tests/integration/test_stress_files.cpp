@@ -51,8 +51,13 @@ CheckResult check(const std::string& scenario, const std::vector<std::string>& a
   const fs::path err = kWorkDir / (tag + ".err");
   std::string command = std::string("CROPNAV_PLUGIN_PATH=") + CROPNAV_PLUGIN_DIR + " " +
                         CROPNAV_BIN + " check " + shell_quote(scenario);
-  for (const auto& a : args) command += " " + shell_quote(a);
-  command += " 2>" + shell_quote(err.string());
+  // Appended piecewise: GCC 12 warns (-Wrestrict, a false positive) on `" " + string` here.
+  for (const auto& a : args) {
+    command += ' ';
+    command += shell_quote(a);
+  }
+  command += " 2>";
+  command += shell_quote(err.string());
   CheckResult r;
   FILE* pipe = ::popen(command.c_str(), "r");
   REQUIRE(pipe != nullptr);
