@@ -37,3 +37,8 @@ add_dependencies(test_check_world cropnav cropnav_backend_sim cropnav_detector_e
 cropnav_add_test(test_outputs SOURCES test_outputs.cpp LIBS ${OpenCV_LIBS})
 add_dependencies(test_outputs cropnav cropnav_backend_sim cropnav_detector_exg
                  cropnav_controller_ibvs cropnav_robot_husky)
+
+# --- smooth steering (issue 12): the ibvs row-feature filter lowers the yaw-rate change on tiny -
+cropnav_add_test(test_smooth_steering SOURCES test_smooth_steering.cpp)
+add_dependencies(test_smooth_steering cropnav cropnav_backend_sim cropnav_detector_exg
+                 cropnav_controller_ibvs cropnav_robot_husky)

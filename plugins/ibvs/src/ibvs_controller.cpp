@@ -6,6 +6,7 @@
 
 #include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/plugin.hpp"
+#include "cropnav/ibvs/feature_filter.hpp"
 #include "cropnav/ibvs/servo_law.hpp"
 
 namespace cropnav::ibvs {
@@ -24,6 +25,12 @@ struct IbvsConfig {
   // Off by default: 0.15 s halves the yaw-rate jerk of the default run but loses rows with
   // `navigation.row_spacing: estimate` at 60/75/80 cm spacing (worlds/sweeps/row_spacing.yaml).
   double omega_time_constant_s = 0.0;
+  // Off by default: 0.1-0.2 s more than halves the yaw-rate change while following, but on
+  // tiny and on the default run it tips the row-end camera switch (the back camera's window
+  // then holds fewer than 2 crops) into "lost the row" (plugins/ibvs/README.md).
+  double feature_time_constant_s = 0.0;
+  double feature_jump = 0.15;
+  double feature_jump_angle_deg = 12.0;
 
   template <class V>
   void visit(V& v) {
@@ -47,6 +54,14 @@ struct IbvsConfig {
     v.field("omega_time_constant_s", omega_time_constant_s, Unit{"s"}, Range{0.0, 5.0},
             "first-order low-pass on the yaw rate: the fitted row jitters from frame to frame "
             "and the raw law passes that on to the drive train; 0: off");
+    v.field("feature_time_constant_s", feature_time_constant_s, Unit{"s"}, Range{0.0, 5.0},
+            "time constant of the row-feature filter: smooths the part of the feature's change "
+            "that the robot's own motion does not explain; 0: off");
+    v.field("feature_jump", feature_jump, Unit{}, Range{0.0, 10.0},
+            "normalised change of X (or Y) against the prediction that the filter takes for a "
+            "jump: skipped once, followed at once when it persists");
+    v.field("feature_jump_angle_deg", feature_jump_angle_deg, Unit{"deg"}, Range{0.0, 90.0},
+            "the same for the row angle Θ");
   }
 };
 
@@ -65,22 +80,30 @@ class IbvsController final : public Controller {
     height_m_ = c.height_m;
     offset_m_ = c.offset_m;
     omega_time_constant_s_ = c.omega_time_constant_s;
+    feature_filter_ = FeatureFilter(FeatureFilterConfig{c.feature_time_constant_s, c.feature_jump,
+                                                        c.feature_jump_angle_deg * kDegToRad});
     reset();
   }
 
-  // A new row or camera: the filtered yaw rate of the old one means nothing there.
-  void reset() override { has_previous_ = false; }
+  // A new row, camera or window: the filtered feature and yaw rate of the old one mean nothing
+  // there.
+  void reset() override {
+    has_previous_ = false;
+    feature_filter_.reset();
+  }
 
   ControlOutput compute(const ControlInput& input) override {
     CameraMount mount = input.camera_setup.mount;
     if (tilt_rad_) mount.tilt_rad = *tilt_rad_;
     if (height_m_) mount.z_m = *height_m_;
     if (offset_m_) mount.x_m = mount.faces_backward ? -*offset_m_ : *offset_m_;
-    const ServoResult r =
-        servo(input.feature, mount, input.camera_setup.intrinsics, input.v_ref_mps, gain_x_,
-              gain_theta_, angle_weight_, column_angle_weight_);
+    const RowFeature feature = feature_filter_.update(input.feature, input.stamp_s, mount);
+    const ServoResult r = servo(feature, mount, input.camera_setup.intrinsics, input.v_ref_mps,
+                                gain_x_, gain_theta_, angle_weight_, column_angle_weight_);
     ControlOutput out;
     out.command.v_mps = input.v_ref_mps;
+    // Without a valid control the loop holds ω = 0: the next prediction assumes that.
+    feature_filter_.commanded(input.v_ref_mps, 0.0);
     if (r.singular) {
       // No yaw rate moves the feature (J_ω = 0): there is nothing to servo on.
       out.valid = false;
@@ -94,6 +117,7 @@ class IbvsController final : public Controller {
     }
     const double limit = std::max(0.0, input.max_yaw_rate_radps);
     out.command.omega_radps = std::clamp(smoothed(r.omega_radps, input.stamp_s), -limit, limit);
+    feature_filter_.commanded(out.command.v_mps, out.command.omega_radps);
     return out;
   }
 
@@ -113,6 +137,7 @@ class IbvsController final : public Controller {
     return omega_radps;
   }
 
+  FeatureFilter feature_filter_;
   double omega_time_constant_s_ = 0.0;
   bool has_previous_ = false;
   double previous_stamp_s_ = 0.0, filtered_omega_radps_ = 0.0;

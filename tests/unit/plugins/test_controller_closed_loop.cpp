@@ -213,9 +213,11 @@ TEST_CASE("ibvs low-passes a jittering yaw rate and forgets it on reset", "[cont
   auto smooth = host.create_controller("ibvs");
   ParamSet p = defaults_of(raw->parameters());
   p.set("omega_time_constant_s", 0.0);
+  p.set("feature_time_constant_s", 0.0);  // the ω low-pass alone
   raw->configure(p);
   ParamSet smoothed = defaults_of(smooth->parameters());
   smoothed.set("omega_time_constant_s", 0.15);
+  smoothed.set("feature_time_constant_s", 0.0);
   smooth->configure(smoothed);
   ControlInput in;
   in.camera_setup = husky_like_camera(false);

@@ -1,0 +1,68 @@
+// End to end on the tiny field: the ibvs row-feature filter (`feature_time_constant_s`) makes
+// the steering smoother than the raw law — `omega_jerk_rms_radps2` in metrics.json drops — and
+// every row is still visited, as accurately.
+#include <sys/wait.h>
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Runs the tiny field with `args` and returns its metrics.json.
+std::string run_tiny(const std::string& args, const fs::path& out) {
+  fs::remove_all(out);
+  const std::string command = std::string("CROPNAV_PLUGIN_PATH=") + CROPNAV_PLUGIN_DIR + " " +
+                              CROPNAV_BIN + " run " + CROPNAV_SOURCE_DIR +
+                              "/worlds/tiny.yaml --no-pictures --quiet" + args + " --out " +
+                              out.string() + " > " + out.string() + ".log 2>&1";
+  const int status = std::system(command.c_str());
+  INFO(slurp(out.string() + ".log"));
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 0);
+  return slurp(out / "metrics.json");
+}
+
+double metric(const std::string& metrics, const std::string& key) {
+  const std::regex pattern("\"" + key + "\": ([-0-9.eE+]+)");
+  std::smatch m;
+  if (!std::regex_search(metrics, m, pattern)) FAIL("no " << key << " in metrics.json");
+  return std::stod(m[1].str());
+}
+
+}  // namespace
+
+TEST_CASE("cropnav run: the row-feature filter smooths the steering on the tiny field",
+          "[integration][controller]") {
+  const fs::path dir = fs::path(CROPNAV_BINARY_DIR) / "tests";
+  const std::string raw =
+      run_tiny(" --set controller.params.feature_time_constant_s=0", dir / "out-smooth-raw");
+  const std::string filtered =
+      run_tiny(" --set controller.params.feature_time_constant_s=0.2", dir / "out-smooth-filtered");
+  INFO("raw: " << raw);
+  INFO("filtered: " << filtered);
+  for (const std::string* m : {&raw, &filtered}) {
+    CHECK(metric(*m, "rows_visited") == 3);
+    CHECK(metric(*m, "missed_crops_per_row") == 0);
+  }
+  const double jerk_raw = metric(raw, "omega_jerk_rms_radps2");
+  const double jerk_filtered = metric(filtered, "omega_jerk_rms_radps2");
+  // Measured 1.48 raw, 0.80 filtered (the rest is mostly the row ends, where the window holds
+  // 2-3 crops and the fitted line swings): the bounds leave a margin.
+  CHECK(jerk_raw > 1.0);
+  CHECK(jerk_filtered < 0.7 * jerk_raw);
+  CHECK(metric(filtered, "mean_dist_cm") < 1.0);
+}
