@@ -10,6 +10,7 @@
 
 #include "cropnav/core/camera_model.hpp"
 #include "cropnav/core/host.hpp"
+#include "cropnav/core/navigation.hpp"
 #include "cropnav/core/row_fit.hpp"
 #include "cropnav/ibvs/feature_filter.hpp"
 
