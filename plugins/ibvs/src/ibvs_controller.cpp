@@ -25,9 +25,10 @@ struct IbvsConfig {
   // Off by default: 0.15 s halves the yaw-rate jerk of the default run but loses rows with
   // `navigation.row_spacing: estimate` at 60/75/80 cm spacing (worlds/sweeps/row_spacing.yaml).
   double omega_time_constant_s = 0.0;
-  // Off by default: 0.1-0.2 s more than halves the yaw-rate change while following, but on
-  // tiny and on the default run it tips the row-end camera switch (the back camera's window
-  // then holds fewer than 2 crops) into "lost the row" (plugins/ibvs/README.md).
+  // Off by default: 0.1-0.2 s more than halves the yaw-rate change while following, but the
+  // default run then loses the row at the end of row 3 (the back camera's window holds fewer
+  // than 2 crops at the switch), and 0.2 s loses rows at 80 cm in `row_spacing: estimate` mode
+  // (plugins/ibvs/README.md).
   double feature_time_constant_s = 0.0;
   double feature_jump = 0.15;
   double feature_jump_angle_deg = 12.0;
