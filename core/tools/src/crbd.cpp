@@ -31,12 +31,13 @@ double row_error(const RowLine& det, const CrbdGroundTruth& gt, int k, int v_beg
   return n > 0 ? sum / n : std::numeric_limits<double>::infinity();
 }
 
-// Least-squares slope du/dv of ground-truth row k over the image rows [v_begin, H).
-double gt_slope(const CrbdGroundTruth& gt, int k, int v_begin) {
+// Least-squares slope du/dv of the curve u(v) over the image rows [v_begin, v_end).
+template <class U>
+double ls_slope(const U& u_of_v, int v_begin, int v_end) {
   double sv = 0, su = 0, svv = 0, svu = 0;
   int n = 0;
-  for (int v = v_begin; v < gt.height; ++v) {
-    const double u = gt.u(k, v);
+  for (int v = v_begin; v < v_end; ++v) {
+    const double u = u_of_v(v);
     sv += v;
     su += u;
     svv += static_cast<double>(v) * v;
@@ -45,11 +46,6 @@ double gt_slope(const CrbdGroundTruth& gt, int k, int v_begin) {
   }
   const double den = n * svv - sv * sv;
   return den > 0 ? (n * svu - sv * su) / den : 0.0;
-}
-
-double det_slope(const RowLine& r) {
-  const double dv = r.v1_px - r.v0_px;
-  return std::abs(dv) < 1e-9 ? 0.0 : (r.u1_px - r.u0_px) / dv;
 }
 
 // CRDA of one alignment: detected rows det[t + j] against ground-truth rows k0 + j.
@@ -168,8 +164,10 @@ CrbdImageScore score_crbd_image(const CrbdGroundTruth& gt, const RowsResult& row
   if (has_tracked) {
     const RowLine& tr = rows.rows[static_cast<std::size_t>(rows.tracked)];
     score.tracked_error = std::min(1.0, row_error(tr, gt, score.k_tracked, v_begin));
-    const double gt_angle = std::atan(gt_slope(gt, score.k_tracked, v_begin));
-    score.heading_error_deg = std::abs(std::atan(det_slope(tr)) - gt_angle) * 180.0 / M_PI;
+    const int k = score.k_tracked;
+    const double gt_angle = std::atan(ls_slope([&](int v) { return gt.u(k, v); }, v_begin, H));
+    const double det_angle = std::atan(ls_slope([&](int v) { return tr.u_at(v); }, v_begin, H));
+    score.heading_error_deg = std::abs(det_angle - gt_angle) * 180.0 / M_PI;
   }
   score.success = score.tracked_error < options.success_error;
 

@@ -161,11 +161,7 @@ ImageView view_of(const cv::Mat& image) {
   return view;
 }
 
-double row_u_at(const RowLine& row, double v_px) {
-  const double dv = row.v1_px - row.v0_px;
-  if (std::abs(dv) < 1e-9) return row.u0_px;
-  return row.u0_px + (row.u1_px - row.u0_px) * (v_px - row.v0_px) / dv;
-}
+double row_u_at(const RowLine& row, double v_px) { return row.u_at(v_px); }
 
 int tracked_by_bottom_crossing(const std::vector<double>& bottom_u_px, double centre_u_px,
                                double tie_frac) {
@@ -298,7 +294,7 @@ std::string detection_json(const std::string& image_name, int width, int height,
   for (std::size_t i = 0; i < rows.rows.size(); ++i) {
     const RowLine& r = rows.rows[i];
     out << (i ? ", " : "") << "[" << num(r.u0_px) << ", " << num(r.v0_px) << ", " << num(r.u1_px)
-        << ", " << num(r.v1_px) << "]";
+        << ", " << num(r.v1_px) << ", " << num(r.bend_px) << ", " << num(r.s_bend_px) << "]";
   }
   out << "], \"tracked\": " << rows.tracked << "}";
   return out.str();
@@ -324,10 +320,20 @@ cv::Mat draw_detection(const cv::Mat& image, const Detections& det, const RowsRe
   for (std::size_t i = 0; i < rows.rows.size(); ++i) {
     const RowLine& r = rows.rows[i];
     const bool tracked = static_cast<int>(i) == rows.tracked;
-    cv::line(canvas, cv::Point(cvRound(r.u0_px), cvRound(r.v0_px)),
-             cv::Point(cvRound(r.u1_px), cvRound(r.v1_px)),
-             tracked ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 255, 255),  // magenta / yellow
-             tracked ? 3 * thick : thick, cv::LINE_AA);
+    const cv::Scalar colour = tracked ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 255, 255);
+    const int width_px = tracked ? 3 * thick : thick;  // magenta / yellow
+    if (r.straight()) {
+      cv::line(canvas, cv::Point(cvRound(r.u0_px), cvRound(r.v0_px)),
+               cv::Point(cvRound(r.u1_px), cvRound(r.v1_px)), colour, width_px, cv::LINE_AA);
+      continue;
+    }
+    // A curved row: a polyline through its curve, 32 pieces between its ends.
+    std::vector<cv::Point> pts;
+    for (int j = 0; j <= 32; ++j) {
+      const double v = r.v0_px + (r.v1_px - r.v0_px) * j / 32.0;
+      pts.emplace_back(cvRound(r.u_at(v)), cvRound(v));
+    }
+    cv::polylines(canvas, pts, false, colour, width_px, cv::LINE_AA);
   }
   return canvas;
 }

@@ -25,6 +25,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <iterator>
 #include <map>
 #include <numeric>
 #include <string>
@@ -45,16 +46,18 @@ struct HoughParams {
   double min_beta = 0.0;  // pencil search range (see the file comment)
   double max_beta = 1.0;
   int max_rows = 16;
-  int min_support = 3;              // plants a row needs
-  double tooth_frac = 0.25;         // plants within this fraction of the spacing join a row
-  double fit_max_angle_deg = 6.0;   // a robust refit further than this from the pencil is dropped
-  std::string row_fit = "lattice";  // lattice (joint model), ransac, huber, or pencil (no refit)
-  double lattice_top_frac = 0.2;    // mask runs above this fraction of the height are not fitted
-  double min_row_frac = 0.15;       // a lattice row needs this share of the strongest row's mass
-  double bend_prior = 0.01;         // lattice: prior weight holding the rows straight
-  double line_top_frac = 0.5;       // a bent lattice row is reported as its line fit below this
-  int lattice_starts = 8;           // pencils (coarse local maxima) tried as lattice starts
-  std::string row_points = "runs";  // refit on mask runs or on plant centres
+  int min_support = 3;               // plants a row needs
+  double tooth_frac = 0.25;          // plants within this fraction of the spacing join a row
+  double fit_max_angle_deg = 6.0;    // a robust refit further than this from the pencil is dropped
+  std::string row_fit = "lattice";   // lattice (joint model), ransac, huber, or pencil (no refit)
+  double lattice_top_frac = 0.2;     // mask runs above this fraction of the height are not fitted
+  double min_row_frac = 0.15;        // a lattice row needs this share of the strongest row's mass
+  double bend_prior = 0.01;          // lattice: prior weight holding the rows straight
+  double line_top_frac = 0.5;        // row_shape line: a lattice row's line fit below this
+  std::string row_shape = "s_bend";  // lattice rows as lines, parabolas (bend) or cubics (s_bend)
+  bool fill_rows = true;             // lattice: report the model's rows between supported ones
+  int lattice_starts = 8;            // pencils (coarse local maxima) tried as lattice starts
+  std::string row_points = "runs";   // refit on mask runs or on plant centres
 
   template <class V>
   void visit(V& v) {
@@ -90,6 +93,12 @@ struct HoughParams {
     v.field("line_top_frac", line_top_frac, Unit{""}, Range{0.0, 0.95},
             "lattice: a bent row is reported as its least-squares line from this fraction of "
             "the height down");
+    v.field("row_shape", row_shape, {"line", "bend", "s_bend"},
+            "lattice: rows reported as lines (least squares from line_top_frac down), or as "
+            "the model's curve: a common bend, or a bend and an S");
+    v.field("fill_rows", fill_rows,
+            "lattice: also report the model's rows between two supported rows (a strip too wide "
+            "to give points, a gap)");
     v.field("row_points", row_points, {"plants", "runs"},
             "points of the refit: plant centres, or mask run centres");
   }
@@ -450,6 +459,7 @@ class HoughDetector final : public Detector {
     LatticeFitOptions fit_options;
     fit_options.inlier_frac = p_.tooth_frac;
     fit_options.bend_prior = p_.bend_prior;
+    fit_options.s_bend = p_.row_shape == "s_bend";
     if (!fit_lattice(lattice_points_, model, fit_options)) return false;
     // A spacing outside the searched range is not a row lattice.
     const double w = veg_width_;
@@ -493,6 +503,7 @@ class HoughDetector final : public Detector {
     LatticeFitOptions fit_options;
     fit_options.inlier_frac = p_.tooth_frac;
     fit_options.bend_prior = p_.bend_prior;
+    fit_options.s_bend = p_.row_shape == "s_bend";
     fit_options.iterations = 2;
     fit_lattice(lattice_points_, model, fit_options);  // keeps the start's model if it fails
     lattice_points(model, height, 1, lattice_points_);
@@ -517,15 +528,35 @@ class HoughDetector final : public Detector {
     }
     double strongest = 0.0;
     for (const auto& [k, m] : mass) strongest = std::max(strongest, m.mass);
+    // Rows with support, and (fill_rows) the lattice's rows between them: a row whose
+    // vegetation is one wide strip (dense canopy: runs wider than 0.6 spacing are not points)
+    // or a gap is still where its neighbours say.
+    std::map<int, RowMass> kept;
+    for (const auto& [k, m] : mass)
+      if (m.count >= p_.min_support && m.mass >= p_.min_row_frac * strongest) kept[k] = m;
+    if (p_.fill_rows && kept.size() >= 2) {
+      const int k_first = kept.begin()->first, k_last = kept.rbegin()->first;
+      for (int k = k_first + 1; k < k_last; ++k) {
+        if (kept.count(k)) continue;
+        RowMass m = mass.count(k) ? mass[k] : RowMass{};
+        // Up to the lower of its neighbours' top-most points.
+        m.v_top = std::max(std::prev(kept.upper_bound(k))->second.v_top,
+                           kept.lower_bound(k)->second.v_top);
+        kept[k] = m;
+      }
+    }
     std::vector<RowLine> rows;
-    for (const auto& [k, m] : mass) {
-      if (m.count < p_.min_support || m.mass < p_.min_row_frac * strongest) continue;
-      // The row's line: the least-squares line of the (possibly bent) row from line_top_frac
-      // of the height down to the bottom.
-      double a = 0.0, b = 0.0;
-      line_of_row(model, k, p_.line_top_frac * height, v_bottom, a, b);
+    for (const auto& [k, m] : kept) {
       RowLine row;
-      if (!clip_row(a, b, width, height, m.v_top, row)) continue;
+      if (p_.row_shape == "line") {
+        // The least-squares line of the (possibly bent) row from line_top_frac of the height
+        // down to the bottom.
+        double a = 0.0, b = 0.0;
+        line_of_row(model, k, p_.line_top_frac * height, v_bottom, a, b);
+        if (!clip_row(a, b, width, height, m.v_top, row)) continue;
+      } else if (!clip_curve(model, k, width, height, m.v_top, row)) {
+        continue;
+      }
       row.support = m.count;
       rows.push_back(row);
     }
@@ -556,9 +587,33 @@ class HoughDetector final : public Detector {
     }
   }
 
-  static double bottom_u(const RowLine& r, double v_bottom) {
-    if (std::abs(r.v1_px - r.v0_px) < 1e-9) return r.u0_px;
-    return r.u0_px + (r.u1_px - r.u0_px) * (v_bottom - r.v0_px) / (r.v1_px - r.v0_px);
+  static double bottom_u(const RowLine& r, double v_bottom) { return r.u_at(v_bottom); }
+
+  // Row k of the model as a curve (RowLine's cubic through its ends, exact: u_k is at most
+  // cubic in v) from where it leaves the frame at the bottom (or a side) up to v_top_px, the
+  // part inside the frame that starts lowest. False when no such part is a pixel tall.
+  static bool clip_curve(const Lattice& model, int k, int width, int height, double v_top_px,
+                         RowLine& row) {
+    const double u_max = width - 1.0, v_max = height - 1.0;
+    const double v_lo_limit = std::clamp(v_top_px, 0.0, v_max);
+    auto inside = [&](double v) {
+      const double u = model.u(k, v);
+      return u >= 0.0 && u <= u_max;
+    };
+    double v_hi = v_max;
+    while (v_hi >= v_lo_limit && !inside(v_hi)) v_hi -= 1.0;
+    if (v_hi < v_lo_limit) return false;
+    double v_lo = v_hi;
+    while (v_lo - 1.0 >= v_lo_limit && inside(v_lo - 1.0)) v_lo -= 1.0;
+    if (v_hi - v_lo < 1.0) return false;
+    auto u_at_s = [&](double s) { return model.u(k, v_hi + s * (v_lo - v_hi)); };
+    row.v0_px = v_hi;
+    row.u0_px = u_at_s(0.0);
+    row.v1_px = v_lo;
+    row.u1_px = u_at_s(1.0);
+    row.bend_px = u_at_s(0.5) - 0.5 * (row.u0_px + row.u1_px);
+    row.s_bend_px = u_at_s(0.25) - (0.75 * row.u0_px + 0.25 * row.u1_px + 0.75 * row.bend_px);
+    return true;
   }
 
   // Segment of u = a + b v from where it leaves the frame at the bottom (or a side) up to

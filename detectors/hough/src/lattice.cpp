@@ -10,7 +10,7 @@ namespace cropnav::hough {
 
 namespace {
 
-constexpr int kN = 5;  // c0, c1, d0, d1, c2
+constexpr int kN = 6;  // c0, c1, d0, d1, c2, c3
 using Vec = std::array<double, kN>;
 using Mat = std::array<Vec, kN>;
 
@@ -74,10 +74,12 @@ bool fit_lattice(const std::vector<LatticePoint>& points, Lattice& model,
       // Residuals in spacings: u / d against the features / d.
       const double w = p.weight * bw / (d * d);
       const double t = m.t(p.v_px);
-      const Vec f{1.0, t, static_cast<double>(k), k * t, t * t};
+      const double target_px = p.u_px - (options.s_bend ? 0.0 : m.c3 * t * t * t);
+      // Without the S term its feature is 0 (c3 keeps its start value, see below).
+      const Vec f{1.0, t, static_cast<double>(k), k * t, t * t, options.s_bend ? t * t * t : 0.0};
       for (int i = 0; i < kN; ++i) {
         for (int j = 0; j < kN; ++j) ata[i][j] += w * f[i] * f[j];
-        atb[i] += w * f[i] * p.u_px;
+        atb[i] += w * f[i] * target_px;
       }
       ++used;
       used_weight += p.weight * bw;
@@ -92,6 +94,12 @@ bool fit_lattice(const std::vector<LatticePoint>& points, Lattice& model,
     // The bend, held near 0 by its own prior (a large bend_prior keeps the rows straight).
     const double mu = options.bend_prior * used_weight / (d0_start * d0_start);
     ata[4][4] += mu;
+    if (options.s_bend) {
+      ata[5][5] += mu;
+    } else {
+      ata[5][5] = 1.0;
+      atb[5] = 0.0;
+    }
     Vec x{};
     if (!solve(ata, atb, x)) return false;
     Lattice next = m;
@@ -100,6 +108,7 @@ bool fit_lattice(const std::vector<LatticePoint>& points, Lattice& model,
     next.d0 = x[2];
     next.d1 = x[3];
     next.c2 = x[4];
+    if (options.s_bend) next.c3 = x[5];
     if (!(next.d0 > options.min_spacing_px)) return false;
     m = next;
   }

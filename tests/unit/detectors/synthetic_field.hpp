@@ -1,5 +1,5 @@
 // A synthetic camera frame of a row-crop field for the detector tests: brown noisy soil,
-// green plant discs along straight rows that converge to a vanishing point.
+// green plant discs along rows that converge to a vanishing point, straight or bent together.
 #pragma once
 
 #include <cmath>
@@ -19,16 +19,19 @@ struct SyntheticField {
   int rows_each_side = 2;
   double plant_step_frac = 0.08;  // plant spacing along a row, fraction of its length
   double plant_radius_bottom_px = 9.0;
-  int weeds = 0;  // random green specks and blobs off the rows
+  int weeds = 0;         // random green specks and blobs off the rows
+  double bend_px = 0.0;  // every row moves right by bend_px t^2, t = 0 at the bottom, 1 at the top
   unsigned seed = 7;
 
   /// Bottom crossing of row k (k = 0 is the centre row).
   double row_bottom_u(int k) const { return centre_row_u_px + k * bottom_spacing_px; }
-  /// u of row k at image row v (the line from its bottom crossing to the vanishing point).
+  /// u of row k at image row v (the line from its bottom crossing to the vanishing point,
+  /// plus the common bend).
   double row_u(int k, double v_px) const {
     const double v_b = height_px - 1.0;
     const double s = (v_px - vp_v_px) / (v_b - vp_v_px);  // 1 at the bottom, 0 at the VP
-    return vp_u_px + s * (row_bottom_u(k) - vp_u_px);
+    const double t = (v_b - v_px) / v_b;
+    return vp_u_px + s * (row_bottom_u(k) - vp_u_px) + bend_px * t * t;
   }
 
   /// The frame, 8-bit BGR (rgb = true: RGB order). Plant centres are appended to `centres`.

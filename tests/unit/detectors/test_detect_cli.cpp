@@ -82,13 +82,15 @@ TEST_CASE("cropnav detect writes the JSON-lines format and overlays", "[cli][det
     // Exactly the documented keys, in order, one object per line.
     const std::regex format(
         R"(^\{"image": "field\.png", "width": 640, "height": 480, "plants": \[(\[[-0-9.]+, [-0-9.]+\](, )?)+\], )"
-        R"("rows": \[(\[[-0-9.]+, [-0-9.]+, [-0-9.]+, [-0-9.]+\](, )?)+\], "tracked": (-?[0-9]+)\}\n$)");
+        R"("rows": \[(\[[-0-9.]+, [-0-9.]+, [-0-9.]+, [-0-9.]+, [-0-9.]+, [-0-9.]+\](, )?)+\], )"
+        R"("tracked": (-?[0-9]+)\}\n$)");
     std::smatch m;
     REQUIRE(std::regex_match(line, m, format));
     CHECK(std::stoi(m[5]) >= 0);
     CHECK(fs::exists(dir / det / "field.png"));
   }
-  // Both report all 5 rows, and the tracked row is the centre row (bottom crossing 330 px).
+  // Both report all 5 rows as [u0, v0, u1, v1, bend, s_bend], and the tracked row is the
+  // centre row (bottom crossing 330 px); the synthetic rows are straight.
   for (const char* det : {"exg", "hough"}) {
     INFO(det);
     const std::string line = slurp(dir / (std::string(det) + ".jsonl"));
@@ -100,11 +102,13 @@ TEST_CASE("cropnav detect writes the JSON-lines format and overlays", "[cli][det
     for (auto it = std::sregex_iterator(rows.begin(), rows.end(), number);
          it != std::sregex_iterator(); ++it)
       values.push_back(std::stod(it->str()));
-    CHECK(values.size() == 4u * 5u);
+    CHECK(values.size() == 6u * 5u);
     const int tracked = std::stoi(m[2]);
-    REQUIRE(values.size() >= 4u * (tracked + 1));
-    CHECK(values[4 * tracked] == Approx(330.0).margin(3.0));       // u0: bottom end
-    CHECK(values[4 * tracked + 1] == Approx(479.0).margin(0.01));  // v0: the bottom edge
+    REQUIRE(values.size() >= 6u * (tracked + 1));
+    CHECK(values[6 * tracked] == Approx(330.0).margin(3.0));       // u0: bottom end
+    CHECK(values[6 * tracked + 1] == Approx(479.0).margin(0.01));  // v0: the bottom edge
+    CHECK(std::abs(values[6 * tracked + 4]) < 2.0);                // bend
+    CHECK(std::abs(values[6 * tracked + 5]) < 2.0);                // s_bend
   }
 }
 

@@ -24,9 +24,7 @@ ImageView view(const cv::Mat& m, PixelFormat format) {
   return ImageView{m.data, m.cols, m.rows, static_cast<int>(m.step[0]), format, 0.0};
 }
 
-double row_u(const RowLine& r, double v) {
-  return r.u0_px + (r.u1_px - r.u0_px) * (v - r.v0_px) / (r.v1_px - r.v0_px);
-}
+double row_u(const RowLine& r, double v) { return r.u_at(v); }
 
 }  // namespace
 
@@ -161,6 +159,39 @@ TEST_CASE("hough finds every row of a synthetic field, weeds or not", "[hough]")
   det->detect(view(img, PixelFormat::kRgb8), {}, again);
   REQUIRE(again.rows.size() == out.rows.size());
   for (std::size_t i = 0; i < out.rows.size(); ++i) CHECK(again.rows[i].u0_px == out.rows[i].u0_px);
+}
+
+TEST_CASE("hough reports rows that bend together as curves", "[hough]") {
+  test::SyntheticField field;
+  field.bend_px = 60.0;  // 60 px to the right at the top, 15 px half-way up
+  const cv::Mat img = field.render();
+  // Worst distance over v = 0.3 H .. H - 1 of each reported row to its nearest true row.
+  auto worst_of = [&](const Detections& out) {
+    double worst_all = 0.0;
+    for (const RowLine& r : out.rows) {
+      double best = 1e9;
+      for (int k = -field.rows_each_side; k <= field.rows_each_side; ++k) {
+        double worst = 0;
+        for (double v = 0.3 * field.height_px; v <= field.height_px - 1.0; v += 5)
+          worst = std::max(worst, std::abs(row_u(r, v) - field.row_u(k, v)));
+        best = std::min(best, worst);
+      }
+      worst_all = std::max(worst_all, best);
+    }
+    return worst_all;
+  };
+  Detections curves, lines;
+  make("hough")->detect(view(img, PixelFormat::kBgr8), {}, curves);
+  make("hough", {{"row_shape", "line"}})->detect(view(img, PixelFormat::kBgr8), {}, lines);
+  REQUIRE(curves.rows.size() >= 4);
+  REQUIRE(lines.rows.size() == curves.rows.size());
+  CHECK(worst_of(curves) < 3.0);
+  CHECK(worst_of(lines) > 6.0);
+  for (const RowLine& r : curves.rows) CHECK(r.bend_px > 3.0);  // bent to the right
+  for (const RowLine& r : lines.rows) CHECK(r.straight());
+  REQUIRE(curves.tracked_row >= 0);
+  CHECK(row_u(curves.rows[curves.tracked_row], field.height_px - 1.0) ==
+        Approx(field.centre_row_u_px).margin(3.0));
 }
 
 TEST_CASE("hough on a real CRBD photograph", "[hough]") {

@@ -1,7 +1,9 @@
 // The hough detector's joint row model (cropnav/hough/lattice.hpp): recovers all rows from
 // points of a few rows plus weeds, from a start that is a few pixels and percent off.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <climits>
+#include <cmath>
 #include <random>
 
 #include "cropnav/hough/lattice.hpp"
@@ -23,7 +25,8 @@ Lattice truth() {
   return m;
 }
 
-std::vector<LatticePoint> points_of(const Lattice& m, int weeds, double bend_px = 0.0) {
+std::vector<LatticePoint> points_of(const Lattice& m, int weeds, double bend_px = 0.0,
+                                    double s_px = 0.0) {
   std::mt19937 rng(3);
   std::normal_distribution<double> noise(0.0, 2.0);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -31,7 +34,7 @@ std::vector<LatticePoint> points_of(const Lattice& m, int weeds, double bend_px 
   for (int k = -2; k <= 2; ++k)
     for (double v = 479.0; v >= 100.0; v -= 4.0) {
       const double t = m.t(v);
-      const double u = m.u(k, v) + bend_px * t * t + noise(rng);
+      const double u = m.u(k, v) + bend_px * t * t + s_px * t * t * t + noise(rng);
       if (u >= 0.0 && u < 640.0) pts.push_back({u, v, 1.0});
     }
   for (int i = 0; i < weeds; ++i) {
@@ -73,6 +76,29 @@ TEST_CASE("lattice fit follows rows that bend together", "[lattice]") {
   REQUIRE(fit_lattice(pts, m_straight, straight));
   CHECK(m.c2 == Approx(30.0).margin(3.0));
   CHECK(std::abs(m_straight.c2) < 0.1);
+}
+
+TEST_CASE("lattice fit follows an S only when asked to", "[lattice]") {
+  const Lattice t = truth();
+  // Rows that bend right and back: 40 t^2 - 40 t^3 (10 px right of the chord at mid height).
+  const std::vector<LatticePoint> pts = points_of(t, 30, 40.0, -40.0);
+  cropnav::hough::LatticeFitOptions s_bend;
+  s_bend.s_bend = true;
+  Lattice m = t, m_plain = t;
+  REQUIRE(fit_lattice(pts, m, s_bend));
+  REQUIRE(fit_lattice(pts, m_plain));
+  CHECK(m.c2 == Approx(40.0).margin(6.0));
+  CHECK(m.c3 == Approx(-40.0).margin(6.0));
+  CHECK(m_plain.c3 == 0.0);
+  double worst = 0.0, worst_plain = 0.0;
+  for (int k = -1; k <= 1; ++k)
+    for (double v = 479.0; v >= 100.0; v -= 10.0) {
+      const double tv = t.t(v), truth_u = t.u(k, v) + 40.0 * tv * tv - 40.0 * tv * tv * tv;
+      worst = std::max(worst, std::abs(m.u(k, v) - truth_u));
+      worst_plain = std::max(worst_plain, std::abs(m_plain.u(k, v) - truth_u));
+    }
+  CHECK(worst < 1.5);
+  CHECK(worst_plain > worst);
 }
 
 TEST_CASE("lattice fit refuses too few points", "[lattice]") {

@@ -180,3 +180,64 @@ TEST_CASE("development / validation split by image number", "[crbd]") {
   CHECK(split == CrbdSplit::kValidation);
   CHECK_FALSE(parse_crbd_split("test", split));
 }
+
+TEST_CASE("RowLine: a cubic through its ends, bend at the middle row, S at the quarter rows",
+          "[crbd]") {
+  RowLine r;
+  r.u0_px = 100.0;
+  r.v0_px = 239.0;
+  r.u1_px = 140.0;
+  r.v1_px = 39.0;
+  CHECK(r.straight());
+  CHECK(r.u_at(139.0) == Approx(120.0));
+  CHECK(r.u_at(339.0) == Approx(80.0));  // extended beyond the bottom end
+  r.bend_px = 10.0;
+  r.s_bend_px = -4.0;
+  CHECK_FALSE(r.straight());
+  CHECK(r.u_at(239.0) == Approx(100.0));
+  CHECK(r.u_at(39.0) == Approx(140.0));
+  CHECK(r.u_at(139.0) == Approx(130.0));                      // chord 120 + bend
+  CHECK(r.u_at(189.0) == Approx(110.0 + 0.75 * 10.0 - 4.0));  // s = 1/4: parabola + S
+  CHECK(r.u_at(89.0) == Approx(130.0 + 0.75 * 10.0 + 4.0));   // s = 3/4: parabola - S
+  CHECK(row_u_at(r, 189.0) == Approx(r.u_at(189.0)));
+}
+
+TEST_CASE("curved rows are scored along their curve, every image row", "[crbd]") {
+  // Ground truth whose rows bend and turn (c cubic in v): a curve through them scores 0 and
+  // CRDA 1; the chord through the same ends is off by up to ~12 px (0.15 spacing) mid-way.
+  const fs::path dir = fs::path(CROPNAV_BINARY_DIR) / "test_out" / "crbd";
+  fs::create_directories(dir);
+  const fs::path path = dir / "curved.crp";
+  auto t_of = [](int v) { return (239.0 - v) / 199.0; };
+  auto c_of = [&](int v) {
+    const double t = t_of(v);
+    return 12.0 + 30.0 * t + 60.0 * t * t - 50.0 * t * t * t;
+  };
+  {
+    std::ofstream out(path, std::ios::binary);
+    for (int v = kH - kLines; v < kH; ++v) out << c_of(v) << "\t" << gt_d(v) << "\n";
+  }
+  CrbdGroundTruth gt;
+  std::string error;
+  REQUIRE(read_crp(path.string(), kW, kH, gt, error));
+  RowsResult curves, chords;
+  for (int k = -1; k <= 1; ++k) {
+    // The cubic through the row's ends from its values at s = 1/2 and 1/4 (v = 139, 189).
+    RowLine r = gt_line(gt, k, 0.0);
+    chords.rows.push_back(r);
+    r.bend_px = gt.u(k, 139) - 0.5 * (r.u0_px + r.u1_px);
+    r.s_bend_px = gt.u(k, 189) - (0.75 * r.u0_px + 0.25 * r.u1_px + 0.75 * r.bend_px);
+    curves.rows.push_back(r);
+  }
+  curves.tracked = chords.tracked = 1;
+  REQUIRE(crbd_tracked_row(gt) == 0);
+  const CrbdImageScore s = score_crbd_image(gt, curves);
+  CHECK(s.tracked_error < 1e-3);
+  CHECK(s.success);
+  CHECK(s.crda > 0.999);
+  CHECK(s.heading_error_deg == Approx(0.0).margin(0.05));
+  CHECK(s.matched == 3);
+  const CrbdImageScore chord = score_crbd_image(gt, chords);
+  CHECK(chord.crda < 0.7);
+  CHECK(chord.tracked_error > 0.02);
+}

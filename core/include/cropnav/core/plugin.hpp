@@ -15,7 +15,7 @@ namespace cropnav {
 class StopToken;  // cropnav/core/run_loop.hpp
 
 /// Bumped whenever an interface below or a type in types.hpp/params.hpp changes layout.
-constexpr std::uint32_t kAbiVersion = 4;
+constexpr std::uint32_t kAbiVersion = 5;
 #define CROPNAV_CORE_VERSION "0.1.0"
 
 #define CROPNAV_STRINGIFY_(x) #x

@@ -111,17 +111,27 @@ struct PlantDetection {
   double area_px = 0.0;
 };
 
-/// A crop row seen in an image as a segment from its bottom-most to its top-most point.
+/// A crop row seen in an image from its bottom-most to its top-most point: a cubic in v
+/// through both ends. With s = 0 at the bottom end and 1 at the top end, it passes bend_px to
+/// the right (+u) of the chord at s = 1/2, and s_bend_px to the right of that parabola at
+/// s = 1/4 (as far to the left at s = 3/4: an S). Both 0: the straight segment.
 struct RowLine {
   double u0_px = 0.0, v0_px = 0.0;  // bottom end
   double u1_px = 0.0, v1_px = 0.0;  // top end
   int support = 0;                  // plants that voted for it
-  /// u of the line (extended beyond its ends) at image row v; u0_px for a horizontal segment.
+  double bend_px = 0.0;             // curve minus chord at s = 1/2
+  double s_bend_px = 0.0;           // curve minus parabola at s = 1/4 (minus it at s = 3/4)
+  /// u of the row (the curve extended beyond its ends) at image row v; u0_px for a horizontal
+  /// segment.
   double u_at(double v_px) const {
     const double dv = v1_px - v0_px;
     if (std::abs(dv) < 1e-9) return u0_px;
-    return u0_px + (u1_px - u0_px) * (v_px - v0_px) / dv;
+    const double s = (v_px - v0_px) / dv;
+    const double arch = s * (1.0 - s);  // 1/4 at s = 1/2; times (1 - 2s): 3/32 at s = 1/4
+    return u0_px + (u1_px - u0_px) * s + 4.0 * bend_px * arch +
+           (32.0 / 3.0) * s_bend_px * arch * (1.0 - 2.0 * s);
   }
+  bool straight() const { return bend_px == 0.0 && s_bend_px == 0.0; }
 };
 
 /// What a detector returns for one frame.

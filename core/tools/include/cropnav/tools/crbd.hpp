@@ -17,7 +17,7 @@
 //   the left) against the detected tracked row, over the bottom half of the image (rows with
 //   ground truth): mean |u_det(v) - u_gt(v)| / d(v), capped at 1 (one spacing off is simply
 //   wrong; no detected row also counts 1). Success: error < 0.1.
-// - heading error: angle between the least-squares directions of both rows, same image rows.
+// - heading error: angle between the least-squares lines of both rows, same image rows.
 // - all rows: ground-truth rows crossing the bottom edge against detected rows crossing it,
 //   matched one to one (smallest error first) when their error is below 0.1.
 // - CRDA (the CRBD authors' crop row detection accuracy): over the m = 3 central detected rows
@@ -25,7 +25,8 @@
 //   with ground truth, s = max(0, 1 - ((u_gt - u_det) / (sigma d(v)))^2), summed and divided
 //   by 3 (H - v0); a missing neighbour scores 0. The ground-truth row index is aligned as the
 //   best of the shifts -3..3 around the tracked ground-truth row. sigma = 0.1.
-// Detected rows are straight: u_det(v) is the row's line extended over the whole image.
+// u_det(v) is the detected row's curve (RowLine::u_at: a line, or the cubic through its ends)
+// extended over the whole image, evaluated per image row.
 // Nothing here throws except on allocation failure.
 #pragma once
 

@@ -30,7 +30,7 @@ bool load_frame(const std::string& path, cv::Mat& image, std::string& error);
 /// An ImageView onto `image` (BGR or gray), no copy.
 ImageView view_of(const cv::Mat& image);
 
-/// u of a row line at image row v (the line through both ends, extended).
+/// u of a row at image row v (its curve through both ends, extended; RowLine::u_at).
 double row_u_at(const RowLine& row, double v_px);
 
 /// The rows to report and the tracked one. Detectors that output rows are taken as they are;

@@ -1,11 +1,11 @@
 // The joint row model of a crop field in a camera image: every row shares one vanishing point
 // and the rows are evenly spaced on the ground, so row k crosses image row v at
-//   u_k(v) = c(v) + k d(v),  c(v) = c0 + c1 t + c2 t^2,  d(v) = d0 + d1 t,
+//   u_k(v) = c(v) + k d(v),  c(v) = c0 + c1 t + c2 t^2 + c3 t^3,  d(v) = d0 + d1 t,
 //   t = (v_bottom - v) / v_bottom
 // (a flat field seen by a pinhole camera without roll: the spacing d is linear in v and
-// vanishes at the horizon; c is the row k = 0, and c2 lets all rows bend together, as rows
-// that curve on the ground do). Five numbers describe all rows, so a row with few plants or a
-// weedy gap is held by its neighbours.
+// vanishes at the horizon; c is the row k = 0, and c2 (c3: an S) lets all rows bend
+// together, as rows that curve on the ground do). Five or six numbers describe all rows, so a
+// row with few plants or a weedy gap is held by its neighbours.
 //
 // fit_lattice refines a model on mask points (run centres): each point joins its nearest row,
 // and iteratively reweighted least squares on the residual in row spacings (Tukey's biweight)
@@ -20,11 +20,11 @@ namespace cropnav::hough {
 
 struct Lattice {
   double v_bottom_px = 0.0;  // image row where t = 0
-  double c0 = 0.0, c1 = 0.0, d0 = 1.0, d1 = 0.0, c2 = 0.0;
+  double c0 = 0.0, c1 = 0.0, d0 = 1.0, d1 = 0.0, c2 = 0.0, c3 = 0.0;
   double t(double v_px) const { return (v_bottom_px - v_px) / v_bottom_px; }
   double c_at(double v_px) const {
     const double tv = t(v_px);
-    return c0 + (c1 + c2 * tv) * tv;
+    return c0 + (c1 + (c2 + c3 * tv) * tv) * tv;
   }
   double d_at(double v_px) const { return d0 + d1 * t(v_px); }
   double u(int k, double v_px) const { return c_at(v_px) + k * d_at(v_px); }
@@ -43,7 +43,8 @@ struct LatticeFitOptions {
   double tukey_frac = 0.2;      // biweight scale, in spacings
   double prior_weight = 0.05;   // of the total weight, pulling d0 and d1 to their start
   double min_spacing_px = 2.0;  // d(v) must stay above this where points are
-  double bend_prior = 0.0;      // of the total weight, pulling c2 to 0 (large: straight rows)
+  double bend_prior = 0.0;      // of the total weight, pulling c2 (and c3) to 0 (large: straight)
+  bool s_bend = false;          // fit c3 too (else c3 stays at its start value)
 };
 
 /// Refines `model` in place on `points`. False (model unchanged) when fewer than 3 points are
