@@ -46,18 +46,18 @@ struct HoughParams {
   double min_beta = 0.0;  // pencil search range (see the file comment)
   double max_beta = 1.0;
   int max_rows = 16;
-  int min_support = 3;               // plants a row needs
-  double tooth_frac = 0.25;          // plants within this fraction of the spacing join a row
-  double fit_max_angle_deg = 6.0;    // a robust refit further than this from the pencil is dropped
-  std::string row_fit = "lattice";   // lattice (joint model), ransac, huber, or pencil (no refit)
-  double lattice_top_frac = 0.2;     // mask runs above this fraction of the height are not fitted
-  double min_row_frac = 0.15;        // a lattice row needs this share of the strongest row's mass
-  double bend_prior = 0.01;          // lattice: prior weight holding the rows straight
-  double line_top_frac = 0.5;        // row_shape line: a lattice row's line fit below this
-  std::string row_shape = "s_bend";  // lattice rows as lines, parabolas (bend) or cubics (s_bend)
-  bool fill_rows = true;             // lattice: report the model's rows between supported ones
-  int lattice_starts = 8;            // pencils (coarse local maxima) tried as lattice starts
-  std::string row_points = "runs";   // refit on mask runs or on plant centres
+  int min_support = 3;              // plants a row needs
+  double tooth_frac = 0.25;         // plants within this fraction of the spacing join a row
+  double fit_max_angle_deg = 6.0;   // a robust refit further than this from the pencil is dropped
+  std::string row_fit = "lattice";  // lattice (joint model), ransac, huber, or pencil (no refit)
+  double lattice_top_frac = 0.2;    // mask runs above this fraction of the height are not fitted
+  double min_row_frac = 0.15;       // a lattice row needs this share of the strongest row's mass
+  double bend_prior = 0.01;         // lattice: prior weight holding the rows straight
+  double line_top_frac = 0.5;       // row_shape line: a lattice row's line fit below this
+  std::string row_shape = "bend";   // lattice rows as lines, parabolas (bend) or cubics (s_bend)
+  bool fill_rows = true;            // lattice: report the model's rows between supported ones
+  int lattice_starts = 8;           // pencils (coarse local maxima) tried as lattice starts
+  std::string row_points = "runs";  // refit on mask runs or on plant centres
 
   template <class V>
   void visit(V& v) {

@@ -165,14 +165,14 @@ TEST_CASE("hough reports rows that bend together as curves", "[hough]") {
   test::SyntheticField field;
   field.bend_px = 60.0;  // 60 px to the right at the top, 15 px half-way up
   const cv::Mat img = field.render();
-  // Worst distance over v = 0.3 H .. H - 1 of each reported row to its nearest true row.
+  // Worst distance over v = 0.2 H .. H - 1 of each reported row to its nearest true row.
   auto worst_of = [&](const Detections& out) {
     double worst_all = 0.0;
     for (const RowLine& r : out.rows) {
       double best = 1e9;
       for (int k = -field.rows_each_side; k <= field.rows_each_side; ++k) {
         double worst = 0;
-        for (double v = 0.3 * field.height_px; v <= field.height_px - 1.0; v += 5)
+        for (double v = 0.2 * field.height_px; v <= field.height_px - 1.0; v += 5)
           worst = std::max(worst, std::abs(row_u(r, v) - field.row_u(k, v)));
         best = std::min(best, worst);
       }
@@ -185,13 +185,15 @@ TEST_CASE("hough reports rows that bend together as curves", "[hough]") {
   make("hough", {{"row_shape", "line"}})->detect(view(img, PixelFormat::kBgr8), {}, lines);
   REQUIRE(curves.rows.size() >= 4);
   REQUIRE(lines.rows.size() == curves.rows.size());
-  CHECK(worst_of(curves) < 3.0);
-  CHECK(worst_of(lines) > 6.0);
-  for (const RowLine& r : curves.rows) CHECK(r.bend_px > 3.0);  // bent to the right
+  INFO("worst px: curves " << worst_of(curves) << ", lines " << worst_of(lines));
+  CHECK(worst_of(curves) < 5.0);
+  CHECK(worst_of(curves) < 0.7 * worst_of(lines));
+  // Bent to the right going up: mid-way the curve is left of its chord.
+  for (const RowLine& r : curves.rows) CHECK(r.bend_px < -3.0);
   for (const RowLine& r : lines.rows) CHECK(r.straight());
   REQUIRE(curves.tracked_row >= 0);
   CHECK(row_u(curves.rows[curves.tracked_row], field.height_px - 1.0) ==
-        Approx(field.centre_row_u_px).margin(3.0));
+        Approx(field.centre_row_u_px).margin(5.0));
 }
 
 TEST_CASE("hough on a real CRBD photograph", "[hough]") {

@@ -87,8 +87,10 @@ TEST_CASE("lattice fit follows an S only when asked to", "[lattice]") {
   Lattice m = t, m_plain = t;
   REQUIRE(fit_lattice(pts, m, s_bend));
   REQUIRE(fit_lattice(pts, m_plain));
-  CHECK(m.c2 == Approx(40.0).margin(6.0));
-  CHECK(m.c3 == Approx(-40.0).margin(6.0));
+  // Points reach t = 0.79 only, where t^2 and t^3 trade off: the curve is checked, and the S
+  // term's sign.
+  CHECK(m.c2 > 10.0);
+  CHECK(m.c3 < -10.0);
   CHECK(m_plain.c3 == 0.0);
   double worst = 0.0, worst_plain = 0.0;
   for (int k = -1; k <= 1; ++k)
