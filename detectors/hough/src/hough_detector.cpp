@@ -1,4 +1,4 @@
-// The `hough` detector plugin: every crop row visible in the frame, as lines.
+// The `hough` detector plugin: every crop row visible in the frame, as curves (or lines).
 //
 // Method (a Hough transform specialised to the structure of a field):
 // 1. Plant points from the Excess Green segmentation shared with `exg`.
@@ -20,8 +20,9 @@
 // 4. All rows are fitted at once as one lattice (lattice.hpp: shared vanishing point, even
 //    spacing, a common bend) on the mask's run centres, started from the strongest few
 //    pencils; the start whose fit puts the most run mass on its rows and the least between
-//    them wins. The older per-row refit (the core's robust row fit on each tooth's points,
-//    kept when it agrees with the pencil line) remains as a choice and as the fallback.
+//    them wins. Its rows are reported as the model's curves (row_shape). The older per-row
+//    refit (the core's robust row fit on each tooth's points, kept when it agrees with the
+//    pencil line) remains as a choice and as the fallback.
 #include <algorithm>
 #include <climits>
 #include <cmath>

@@ -208,8 +208,8 @@ TEST_CASE("curved rows are scored along their curve, every image row", "[crbd]")
   const fs::path dir = fs::path(CROPNAV_BINARY_DIR) / "test_out" / "crbd";
   fs::create_directories(dir);
   const fs::path path = dir / "curved.crp";
-  auto t_of = [](int v) { return (239.0 - v) / 199.0; };
-  auto c_of = [&](int v) {
+  auto t_of = [](double v) { return (239.0 - v) / 199.0; };
+  auto c_of = [&](double v) {
     const double t = t_of(v);
     return 12.0 + 30.0 * t + 60.0 * t * t - 50.0 * t * t * t;
   };
@@ -222,11 +222,12 @@ TEST_CASE("curved rows are scored along their curve, every image row", "[crbd]")
   REQUIRE(read_crp(path.string(), kW, kH, gt, error));
   RowsResult curves, chords;
   for (int k = -1; k <= 1; ++k) {
-    // The cubic through the row's ends from its values at s = 1/2 and 1/4 (v = 139, 189).
+    // The cubic through the row's ends (v = 239, 40) from its values at s = 1/2 and 1/4.
     RowLine r = gt_line(gt, k, 0.0);
     chords.rows.push_back(r);
-    r.bend_px = gt.u(k, 139) - 0.5 * (r.u0_px + r.u1_px);
-    r.s_bend_px = gt.u(k, 189) - (0.75 * r.u0_px + 0.25 * r.u1_px + 0.75 * r.bend_px);
+    auto u_true = [&](double v) { return 159.5 + c_of(v) + k * (90.0 - 0.3 * (239.0 - v)); };
+    r.bend_px = u_true(139.5) - 0.5 * (r.u0_px + r.u1_px);
+    r.s_bend_px = u_true(189.25) - (0.75 * r.u0_px + 0.25 * r.u1_px + 0.75 * r.bend_px);
     curves.rows.push_back(r);
   }
   curves.tracked = chords.tracked = 1;
