@@ -21,18 +21,18 @@ if(CROPNAV_HAVE_ROS1 AND TARGET cropnav_backend_ros1)
   add_subdirectory(ros1)
 endif()
 
-# --- sweeps on Slurm (issue 15): a real one-node cluster started by a CTest fixture ----------
+# --- sweeps on Slurm: a real one-node cluster started by a CTest fixture ----------
 add_subdirectory(slurm)
 
-# --- sweep report (issue 15): rendered by a real headless chromium -------------------------
+# --- sweep report: rendered by a real headless chromium -------------------------
 add_subdirectory(report)
 
-# --- reliability (issue 16): `cropnav check` refuses what `run` would, with the location -----
+# --- reliability: `cropnav check` refuses what `run` would, with the location -----
 cropnav_add_test(test_check_world SOURCES test_check_world.cpp)
 add_dependencies(test_check_world cropnav cropnav_backend_sim cropnav_detector_exg
                  cropnav_controller_ibvs cropnav_robot_husky cropnav_robot_bonnbot)
 
-# --- no silent data loss (issue 16): full disks (tmpfs), killed and interrupted sweeps, videos
+# --- no silent data loss: full disks (tmpfs), killed and interrupted sweeps, videos
 # of interrupted runs, detect's inputs -----------------------------------------------------------
 cropnav_add_test(test_outputs SOURCES test_outputs.cpp LIBS ${OpenCV_LIBS} opencv_videoio)
 add_dependencies(test_outputs cropnav cropnav_backend_sim cropnav_detector_exg
