@@ -71,7 +71,12 @@ int replay_bag(ReplayArgs& args) {
   if (out_dir.empty())
     out_dir = (fs::path("out") / (fs::path(args.bag_path).stem().string() + "_replay")).string();
   tools::create_output_folder(out_dir);
-  const ros1::BagSummary summary = ros1::read_bag_summary(args.bag_path);
+  ros1::BagSummary summary;
+  try {
+    summary = ros1::read_bag_summary(args.bag_path);
+  } catch (const ros1::BagInputError& e) {
+    throw ConfigError(e.what());  // a bad input file: exit 2, as for the other readers
+  }
   std::string scenario_path = args.common.scenario_path;
   if (scenario_path.empty())
     scenario_path = save_recorded_scenario(args.bag_path, summary, out_dir);

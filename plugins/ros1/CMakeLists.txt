@@ -29,16 +29,22 @@ if(PkgConfig_FOUND)
 endif()
 find_library(CROPNAV_ROSBAG_STORAGE_LIBRARY rosbag_storage)
 find_library(CROPNAV_CONSOLE_BRIDGE_LIBRARY console_bridge)
+# The bag check decompresses chunks as rosbag_storage does (its own dependencies).
+find_library(CROPNAV_ROSLZ4_LIBRARY roslz4)
+find_package(BZip2 QUIET)
 find_path(CROPNAV_ROS_MSGS_INCLUDE_DIR NAMES sensor_msgs/Image.h)
 set(CROPNAV_ROS1_HEADERS sensor_msgs/Image.h sensor_msgs/CameraInfo.h geometry_msgs/Twist.h
                          nav_msgs/Odometry.h std_msgs/Bool.h std_msgs/String.h rosbag/bag.h
-                         pluginlib/pluginlib/class_loader.hpp)
+                         roslz4/lz4s.h pluginlib/pluginlib/class_loader.hpp)
 set(CROPNAV_ROS1_MISSING "")
 if(NOT CROPNAV_ROSCPP_FOUND)
   list(APPEND CROPNAV_ROS1_MISSING "roscpp (pkg-config)")
 endif()
 if(NOT CROPNAV_ROSBAG_STORAGE_LIBRARY OR NOT CROPNAV_CONSOLE_BRIDGE_LIBRARY)
   list(APPEND CROPNAV_ROS1_MISSING "librosbag_storage/libconsole_bridge")
+endif()
+if(NOT CROPNAV_ROSLZ4_LIBRARY OR NOT BZip2_FOUND)
+  list(APPEND CROPNAV_ROS1_MISSING "libroslz4/libbz2")
 endif()
 foreach(header ${CROPNAV_ROS1_HEADERS})
   if(NOT CROPNAV_ROS_MSGS_INCLUDE_DIR OR NOT EXISTS ${CROPNAV_ROS_MSGS_INCLUDE_DIR}/${header})
@@ -73,10 +79,17 @@ set_target_properties(cropnav_backend_ros1 PROPERTIES CXX_STANDARD 17)
 # roscpp keeps threads and singletons in its own libraries: never unload them mid-process.
 target_link_options(cropnav_backend_ros1 PRIVATE -Wl,-z,nodelete)
 
+# The structural check every bag passes before rosbag_storage opens it (src/bag_check.hpp).
+add_library(cropnav_ros1_bag_check STATIC src/bag_check.cpp)
+target_link_libraries(cropnav_ros1_bag_check PUBLIC cropnav_ros1_record
+                      PRIVATE cropnav_ros1_deps ${CROPNAV_ROSLZ4_LIBRARY} BZip2::BZip2)
+set_target_properties(cropnav_ros1_bag_check PROPERTIES CXX_STANDARD 17 CXX_VISIBILITY_PRESET
+                      hidden VISIBILITY_INLINES_HIDDEN ON)
+
 # Backend 'bag': a bag's images played into the run loop (`cropnav replay`).
 cropnav_add_plugin(cropnav_backend_bag backend bag src/bag_backend.cpp)
 target_link_libraries(cropnav_backend_bag PRIVATE cropnav_ros1_image cropnav_ros1_record
-                      cropnav_ros1_deps ${CROPNAV_ROSBAG_STORAGE_LIBRARY}
+                      cropnav_ros1_bag_check cropnav_ros1_deps ${CROPNAV_ROSBAG_STORAGE_LIBRARY}
                       ${CROPNAV_CONSOLE_BRIDGE_LIBRARY})
 set_target_properties(cropnav_backend_bag PROPERTIES CXX_STANDARD 17)
 target_link_options(cropnav_backend_bag PRIVATE -Wl,-z,nodelete)
@@ -85,6 +98,7 @@ target_link_options(cropnav_backend_bag PRIVATE -Wl,-z,nodelete)
 # when it exists; the core library stays free of ROS.
 add_library(cropnav_ros1_bag STATIC src/bag_file.cpp)
 target_link_libraries(cropnav_ros1_bag PUBLIC cropnav_ros1_record cropnav_ros1_image
-                      PRIVATE cropnav_ros1_deps ${CROPNAV_ROSBAG_STORAGE_LIBRARY}
+                      PRIVATE cropnav_ros1_bag_check cropnav_ros1_deps
+                      ${CROPNAV_ROSBAG_STORAGE_LIBRARY}
                       ${CROPNAV_CONSOLE_BRIDGE_LIBRARY})
 set_target_properties(cropnav_ros1_bag PROPERTIES CXX_STANDARD 17)

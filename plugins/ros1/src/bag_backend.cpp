@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "bag_check.hpp"
 #include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/ros1/bag_io.hpp"
@@ -64,6 +65,11 @@ class BagBackend final : public Backend {
     const RobotDescription description = robot.describe();
     mappers_[0] = std::make_unique<IntrinsicsMapper>(description.front_camera.intrinsics);
     mappers_[1] = std::make_unique<IntrinsicsMapper>(description.back_camera.intrinsics);
+    try {
+      check_bag_file(path_);  // rosbag_storage trusts the file's lengths
+    } catch (const BagInputError& e) {
+      throw std::runtime_error(std::string("bag backend: ") + e.what());
+    }
     try {
       bag_.open(path_, rosbag::bagmode::Read);
     } catch (const std::exception& e) {

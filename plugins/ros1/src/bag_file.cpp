@@ -12,6 +12,7 @@
 #include <cmath>
 #include <set>
 
+#include "bag_check.hpp"
 #include "cropnav/ros1/bag_io.hpp"
 #include "cropnav/ros1/image_conversion.hpp"
 
@@ -148,7 +149,9 @@ class RosBagWriter final : public BagWriter {
   std::map<std::string, std::uint32_t> seq_;
 };
 
+/// Opens a bag that passed check_bag_file(): rosbag_storage trusts the file's lengths.
 void open_for_reading(rosbag::Bag& bag, const std::string& path) {
+  check_bag_file(path);
   try {
     bag.open(path, rosbag::bagmode::Read);
   } catch (const std::exception& e) {
@@ -156,15 +159,7 @@ void open_for_reading(rosbag::Bag& bag, const std::string& path) {
   }
 }
 
-}  // namespace
-
-std::unique_ptr<BagWriter> open_bag_writer(const std::string& path) {
-  return std::make_unique<RosBagWriter>(path);
-}
-
-BagSummary read_bag_summary(const std::string& path) {
-  rosbag::Bag bag;
-  open_for_reading(bag, path);
+BagSummary summarize(rosbag::Bag& bag, const std::string& path) {
   BagSummary summary;
   try {
     rosbag::View view(bag);
@@ -189,12 +184,24 @@ BagSummary read_bag_summary(const std::string& path) {
   return summary;
 }
 
-void read_bag(const std::string& path, const std::vector<std::string>& topics,
-              const std::function<bool(const BagMessage&)>& on_message) {
-  const BagSummary summary = read_bag_summary(path);
-  const double origin_s = run_clock_origin(summary.recorded_run, summary.start_s);
+}  // namespace
+
+std::unique_ptr<BagWriter> open_bag_writer(const std::string& path) {
+  return std::make_unique<RosBagWriter>(path);
+}
+
+BagSummary read_bag_summary(const std::string& path) {
   rosbag::Bag bag;
   open_for_reading(bag, path);
+  return summarize(bag, path);
+}
+
+void read_bag(const std::string& path, const std::vector<std::string>& topics,
+              const std::function<bool(const BagMessage&)>& on_message) {
+  rosbag::Bag bag;
+  open_for_reading(bag, path);
+  const BagSummary summary = summarize(bag, path);
+  const double origin_s = run_clock_origin(summary.recorded_run, summary.start_s);
   bool in_callback = false;  // errors of the caller's callback pass through unchanged
   try {
     std::unique_ptr<rosbag::View> view =

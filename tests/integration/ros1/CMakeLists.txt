@@ -13,9 +13,11 @@ target_link_libraries(cropnav_ros1_peer PRIVATE cropnav_ros1_deps cropnav_ros1_r
 set_target_properties(cropnav_ros1_peer PROPERTIES CXX_STANDARD 17
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
-add_executable(cropnav_ros1_integration_tests test_ros1_backend.cpp test_ros1_bag.cpp)
+add_executable(cropnav_ros1_integration_tests test_ros1_backend.cpp test_ros1_bag.cpp
+                                              test_bag_inputs.cpp)
+# cropnav_ros1_bag: test_bag_inputs.cpp reads and writes bags in the test process.
 target_link_libraries(cropnav_ros1_integration_tests PRIVATE cropnav_test_main cropnav::core
-                      cropnav_ros1_record)
+                      cropnav_ros1_record cropnav_ros1_bag)
 target_compile_definitions(cropnav_ros1_integration_tests PRIVATE
   CROPNAV_ROS1_PEER="$<TARGET_FILE:cropnav_ros1_peer>")
 set_target_properties(cropnav_ros1_integration_tests PROPERTIES

@@ -72,6 +72,13 @@ class BagError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+/// The file is no bag the reader accepts: missing, not a regular file, not format 2.0, or a
+/// length, field or position in it that does not fit (what() names the file and the byte).
+/// A bad input, not a failure: commands exit 2 for it.
+class BagInputError : public BagError {
+ public:
+  using BagError::BagError;
+};
 
 class BagWriter {
  public:
@@ -118,7 +125,8 @@ struct BagSummary {
 // Implemented in cropnav_ros1_bag (ROS 1).
 /// Creates (overwrites) FILE. Throws BagError.
 std::unique_ptr<BagWriter> open_bag_writer(const std::string& path);
-/// Lists FILE's topics. Throws BagError.
+/// Lists FILE's topics. Throws BagInputError when FILE fails the structural check that runs
+/// before rosbag_storage reads it (bag_check.hpp), BagError for other failures.
 BagSummary read_bag_summary(const std::string& path);
 /// Calls `on_message` for every message on `topics` (all topics when empty) in time order;
 /// stops early when it returns false. Throws BagError; the callback's exceptions pass through.
