@@ -89,6 +89,72 @@ std::string write_good_bag(const std::string& path) {
   return path;
 }
 
+Bytes le(std::uint64_t value, int n) {
+  Bytes out;
+  for (int i = 0; i < n; ++i) out.push_back(static_cast<std::uint8_t>(value >> (8 * i)));
+  return out;
+}
+Bytes text(const std::string& s) { return Bytes(s.begin(), s.end()); }
+Bytes cat(std::initializer_list<Bytes> parts) {
+  Bytes out;
+  for (const Bytes& p : parts) out.insert(out.end(), p.begin(), p.end());
+  return out;
+}
+/// A header field or a serialized string: u32 length, bytes.
+Bytes sized(const Bytes& bytes) { return cat({le(bytes.size(), 4), bytes}); }
+Bytes field(const std::string& name, const Bytes& value) {
+  return sized(cat({text(name + "="), value}));
+}
+Bytes record(const Bytes& header, const Bytes& data) { return cat({sized(header), sized(data)}); }
+
+/// A bag built byte by byte (independent of rosbag's writer): one uncompressed chunk holding a
+/// connection record and one 1x1 rgb8 sensor_msgs/Image whose data field claims
+/// `image_data_count` bytes (3 are there), and an index entry at `index_offset` in the chunk
+/// (-1: the message).
+Bytes hand_made_bag(std::uint32_t image_data_count, long index_offset = -1) {
+  const Bytes connection_header =
+      cat({field("topic", text("/front/image_raw")), field("type", text("sensor_msgs/Image")),
+           field("md5sum", text("060021388200f6f0f447d0fcd9c64743")),
+           field("message_definition", text(""))});
+  const Bytes connection = record(
+      cat({field("op", {0x07}), field("conn", le(0, 4)), field("topic", text("/front/image_raw"))}),
+      connection_header);
+  const Bytes image = cat({le(0, 4),
+                           le(1000000000, 4),
+                           le(0, 4),
+                           sized(text("f")),
+                           le(1, 4),
+                           le(1, 4),
+                           sized(text("rgb8")),
+                           {0},
+                           le(3, 4),
+                           le(image_data_count, 4),
+                           {1, 2, 3}});
+  const Bytes stamp = cat({le(1000000000, 4), le(0, 4)});
+  const Bytes message =
+      record(cat({field("op", {0x02}), field("conn", le(0, 4)), field("time", stamp)}), image);
+  const Bytes chunk_data = cat({connection, message});
+  const Bytes chunk = record(cat({field("op", {0x05}), field("compression", text("none")),
+                                  field("size", le(chunk_data.size(), 4))}),
+                             chunk_data);
+  const std::uint64_t offset = index_offset < 0 ? connection.size() : index_offset;
+  const Bytes index = record(cat({field("op", {0x04}), field("ver", le(1, 4)),
+                                  field("conn", le(0, 4)), field("count", le(1, 4))}),
+                             cat({stamp, le(offset, 4)}));
+  const auto bag_header = [&](std::uint64_t index_pos) {
+    return record(cat({field("op", {0x03}), field("index_pos", le(index_pos, 8)),
+                       field("conn_count", le(1, 4)), field("chunk_count", le(1, 4))}),
+                  Bytes(64, ' '));
+  };
+  const std::uint64_t chunk_pos = 13 + bag_header(0).size();
+  const std::uint64_t index_pos = chunk_pos + chunk.size() + index.size();
+  const Bytes chunk_info =
+      record(cat({field("op", {0x06}), field("ver", le(1, 4)), field("chunk_pos", le(chunk_pos, 8)),
+                  field("start_time", stamp), field("end_time", stamp), field("count", le(1, 4))}),
+             cat({le(0, 4), le(1, 4)}));
+  return cat({text("#ROSBAG V2.0\n"), bag_header(index_pos), chunk, index, connection, chunk_info});
+}
+
 /// The BagInputError message of reading `path`, which must name the file.
 std::string refusal(const std::string& path) {
   try {
@@ -212,6 +278,37 @@ TEST_CASE("corrupted bags are refused naming the byte", "[ros1][bag][bag_input]"
     CHECK_THAT(refusal(dir + "/missing.bag"), Catch::Contains("can not open the bag"));
     CHECK_THAT(refusal(dir), Catch::Contains("is a directory"));
   }
+}
+
+TEST_CASE("a hand-made uncompressed bag reads, and is refused when a message or index misfits",
+          "[ros1][bag][bag_input]") {
+  const std::string dir = scratch_dir("bag_input_hand_made");
+  // The file layout as rosbag_storage reads it: this bag must load.
+  const std::string good = write_bytes(dir + "/good.bag", hand_made_bag(3));
+  std::vector<ros1::BagMessage> messages;
+  ros1::read_bag(good, {}, [&](const ros1::BagMessage& m) {
+    messages.push_back(m);
+    return true;
+  });
+  REQUIRE(messages.size() == 1);
+  CHECK(messages[0].kind == ros1::BagMessage::Kind::kImage);
+  CHECK(messages[0].image_error.empty());
+  CHECK(messages[0].image.width == 1);
+
+  // roscpp would resize the image to the claimed 4 GB before checking the bytes are there.
+  const Bytes huge = hand_made_bag(0xfffffff0u);
+  const std::vector<Record> records = records_of(huge);
+  const Record& chunk = first_of(records, 0x05);
+  const std::size_t chunk_data = chunk.pos + 8 + chunk.header_len;
+  const std::size_t message_pos = chunk_data + u32_at(huge, chunk_data) + 8 +
+                                  u32_at(huge, chunk_data + 4 + u32_at(huge, chunk_data));
+  CHECK_THAT(refusal(write_bytes(dir + "/huge_image.bag", huge)),
+             Catch::Contains("byte " + std::to_string(message_pos) +
+                             ": sensor_msgs/Image message of connection 0: its fields do not fit"));
+  // rosbag would read the connection record there as if it were a message's header.
+  CHECK_THAT(refusal(write_bytes(dir + "/index_at_connection.bag", hand_made_bag(3, 0))),
+             Catch::Contains("points at offset 0 of the chunk at byte " +
+                             std::to_string(chunk.pos) + ", where no message record starts"));
 }
 
 TEST_CASE("cropnav replay exits 2 for a malformed bag, naming the file and the byte",

@@ -116,12 +116,12 @@ TEST_CASE("replay of a recorded run reproduces its commands", "[ros1][integratio
   CHECK(recorded.size() >= 2);  // entered and left the first row
   CHECK(events(dir + "/replay/events.log") == recorded);
 
-  // Errors name the file.
+  // A missing bag is a bad input (exit 2), and the error names the file.
   Child missing({CROPNAV_BIN, "replay", dir + "/no_such.bag", "--out", dir + "/r2"},
                 {std::string("CROPNAV_PLUGIN_PATH=") + CROPNAV_PLUGIN_DIR}, dir + "/r2.log");
   REQUIRE(missing.wait(30.0));
-  CHECK(missing.exit_code() == 1);
-  CHECK_THAT(missing.output(), Catch::Contains("no_such.bag"));
+  CHECK(missing.exit_code() == 2);
+  CHECK_THAT(missing.output(), Catch::Contains("no_such.bag: can not open the bag"));
 }
 
 // The bag's camera topics over a real rosmaster into `cropnav drive` (the ros1 backend, the
