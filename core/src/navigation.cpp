@@ -60,6 +60,10 @@ RowFeature row_feature_from_line(double a_px, double b, const CameraIntrinsics& 
 namespace {
 constexpr double kMinSlopeSpanM = 0.2;  // crops' extent along x_R needed to update the slope
 constexpr double kMinRowFollowM = 1.5;  // shorter follow_row segments that lose the row re-enter
+constexpr double kSettleM = 1.0;  // first metre of a row at the headland speed: still swinging on
+// The row end counts as in view when the farthest crop is this share of the view short of its
+// far edge (plants are 5-15 cm apart; a third of the Husky's 0.8 m view is a few of them).
+constexpr double kRowEndInViewFraction = 0.35;
 // The scheme works in the rectified image (same K, no distortion): detections are undistorted
 // on the way in, so rows are straight lines and the feature is a pinhole one.
 CameraSetup assumed(CameraSetup camera, const NavigationConfig& config) {
@@ -214,10 +218,16 @@ bool Navigation::window_feature(CameraId camera, NavigationOutput& out) const {
 }
 
 void Navigation::on_command(const VelocityCommand& command, double dt_s) {
+  dead_reckoning_ = true;
+  if (std::isfinite(command.v_mps)) speed_now_mps_ = std::abs(command.v_mps);
   if (std::isfinite(command.v_mps) && dt_s > 0.0)
     distance_without_row_m_ += std::abs(command.v_mps) * dt_s;
   const double ds = command.v_mps * dt_s, dyaw = command.omega_radps * dt_s;
   if (!(std::abs(ds) > 0.0 || std::abs(dyaw) > 0.0) || !std::isfinite(ds + dyaw)) return;
+  // Progress towards the next row along its axis (the window line), not path length: braking
+  // away from it after the shift, or swinging sideways onto it, is no progress.
+  if (state_ == NavState::kEnterRow)
+    blind_distance_m_ += direction_ * ds / std::sqrt(1.0 + window_.slope * window_.slope);
   // A point fixed on the ground, seen from the moved robot: p' = R(-dyaw) (p - t).
   const double c = std::cos(dyaw), s = std::sin(dyaw);
   const double tx = ds * std::cos(0.5 * dyaw), ty = ds * std::sin(0.5 * dyaw);
@@ -226,6 +236,10 @@ void Navigation::on_command(const VelocityCommand& command, double dt_s) {
     yo = -s * (x - tx) + c * (y - ty);
   };
   double ax, ay, bx, by;
+  if (row_end_known_) {
+    moved(row_end_x_m_, window_.offset_m + window_.slope * row_end_x_m_, ax, ay);
+    row_end_x_m_ = ax;
+  }
   moved(anchor_x_m_, window_.offset_m + window_.slope * anchor_x_m_, ax, ay);
   moved(anchor_x_m_ + 1.0, window_.offset_m + window_.slope * (anchor_x_m_ + 1.0), bx, by);
   if (std::abs(bx - ax) < 1e-6) return;
@@ -261,6 +275,95 @@ void Navigation::observe_neighbours(const Selection& sel) {
     spacing_sum_m_ += side_m;
     ++spacing_frames_;
   }
+}
+
+void Navigation::view_extent(CameraId id, double& near_x_m, double& far_x_m) const {
+  const CameraSetup& setup = assumed_camera(id);
+  const CameraIntrinsics& K = setup.intrinsics;
+  Vec3 g;
+  near_x_m = far_x_m = setup.mount.x_m;
+  if (pixel_to_ground(setup, K.cx_px, K.height_px - 1.0, g)) near_x_m = g.x;
+  // The top row may lie above the horizon: then a row a third of the way down.
+  if (pixel_to_ground(setup, K.cx_px, 0.0, g) ||
+      pixel_to_ground(setup, K.cx_px, 0.3 * K.height_px, g))
+    far_x_m = g.x;
+}
+
+void Navigation::note_row_end(const Selection& sel, bool only_if_farther) {
+  if (sel.inside.empty()) return;
+  double end_x_m = sel.inside[0].x_m;
+  for (const GroundCrop& c : sel.inside)
+    if (direction_ * c.x_m > direction_ * end_x_m) end_x_m = c.x_m;
+  // The other camera behind the robot sees the last plants again: a plant there farther along
+  // than dead reckoning put the end moves it (a plant the front camera missed, odometry drift).
+  if (only_if_farther && row_end_known_ && direction_ * end_x_m <= direction_ * row_end_x_m_)
+    return;
+  row_end_x_m_ = end_x_m;
+  row_end_known_ = true;
+}
+
+double Navigation::stopping_distance_m() const {
+  const double v = speed_now_mps_;
+  return v * config_.frame_latency_s + v * v / (2.0 * config_.braking_decel_mps2);
+}
+
+double Navigation::speed_mps(const Selection& sel) const {
+  const double cruise = config_.forward_speed_mps;
+  const double slow = std::min(cruise, config_.headland_speed_mps);
+  if (state_ != NavState::kFollowRow) return slow;
+  // Following: slow down once the row end is in view ahead (the window's farthest crop well
+  // short of the camera's far edge) or the window came up empty.
+  if (empty_frames_ > 0 || sel.inside.empty() || follow_distance_m_ < kSettleM) return slow;
+  double near_x, far_x;
+  view_extent(camera_, near_x, far_x);
+  double ahead_m = 0.0;
+  for (const GroundCrop& c : sel.inside) ahead_m = std::max(ahead_m, direction_ * c.x_m);
+  const double view_m = direction_ * (far_x - near_x);
+  return ahead_m < direction_ * far_x - kRowEndInViewFraction * view_m ? slow : cruise;
+}
+
+void Navigation::leave_row(double stamp_s, const DetectionSource& detect, const Detections& primary,
+                           Selection& sel, NavigationOutput& out, const std::string& why) {
+  // The camera we left decides: it sees the row again after a gap, or nothing (the row end).
+  const CameraId secondary = other(camera_);
+  Detections second;
+  Selection sel2;
+  const bool seen = detect(secondary, second);
+  if (seen) sel2 = select(secondary, second);
+  if (seen && static_cast<int>(sel2.inside.size()) >= std::max(1, config_.min_crops_for_fit)) {
+    camera_ = secondary;
+    transition(
+        stamp_s, NavState::kFollowRow,
+        "row seen again by the " + std::string(to_string(camera_)) + " camera: it was a gap");
+    --rows_followed_;
+    sel = std::move(sel2);
+    empty_frames_ = 0;
+    out.reset_controller = true;
+    return;
+  }
+  // Out of the row: shift the window one row over and drive the other way.
+  const double spacing = row_spacing_for_shift_m();
+  // Straighten the window where the row was last seen, then shift it sideways.
+  if (config_.exit_turn_rad > 0.0) {
+    // The robot is turned against the row on purpose: keep the row's direction, and move the
+    // line sideways by the spacing measured across the row.
+    window_.offset_m +=
+        config_.next_row_side * spacing * std::sqrt(1.0 + window_.slope * window_.slope);
+  } else {
+    window_.offset_m += window_.slope * anchor_x_m_ + config_.next_row_side * spacing;
+    window_.slope = 0.0;
+  }
+  direction_ = -direction_;
+  blind_distance_m_ = 0.0;
+  enter_frames_ = 0;
+  empty_frames_ = 0;
+  std::ostringstream what;
+  what << why << ": window shifted by " << spacing << " m to the "
+       << (config_.next_row_side > 0 ? "left" : "right") << ", driving "
+       << (direction_ > 0 ? "forward" : "backward");
+  transition(stamp_s, NavState::kEnterRow, what.str());
+  sel = select(camera_, primary);  // re-select with the shifted window
+  out.reset_controller = true;
 }
 
 void Navigation::transition(double stamp_s, NavState to, const std::string& detail) {
@@ -302,13 +405,15 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
       const bool enough =
           static_cast<int>(sel.inside.size()) >= std::max(2, config_.min_crops_for_fit);
       enter_frames_ = enough ? enter_frames_ + 1 : 0;
-      if (!crops) blind_distance_m_ += config_.forward_speed_mps * dt_s;
+      // Without commands (no dead reckoning) the blind travel is the speed's.
+      if (!crops && !dead_reckoning_) blind_distance_m_ += speed_mps(sel) * dt_s;
       if (enter_frames_ >= std::max(1, config_.frames_to_enter)) {
         std::ostringstream what;
         what << "row " << rows_followed_ + 1 << " found, " << sel.inside.size()
              << " crops in the window";
         transition(stamp_s, NavState::kFollowRow, what.str());
         follow_distance_m_ = 0.0;
+        row_end_known_ = false;
         distance_without_row_m_ = 0.0;
         spacing_sum_m_ = 0.0;
         spacing_frames_ = 0;
@@ -325,8 +430,27 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
     }
     case NavState::kFollowRow:
     case NavState::kExitRow: {
-      if (state_ == NavState::kFollowRow) follow_distance_m_ += config_.forward_speed_mps * dt_s;
+      if (state_ == NavState::kFollowRow) {
+        follow_distance_m_ += config_.forward_speed_mps * dt_s;
+        note_row_end(sel, false);
+      } else {
+        note_row_end(sel, true);
+        // Shift as soon as the robot, braking from its speed, halts exit_overshoot_m past the
+        // row's last plant.
+        if (dead_reckoning_ && row_end_known_ &&
+            distance_past_row_end_m() + stopping_distance_m() >= config_.exit_overshoot_m) {
+          std::ostringstream why;
+          why << "past the row end by " << distance_past_row_end_m() << " m, halting in "
+              << stopping_distance_m() << " m";
+          leave_row(stamp_s, detect, primary, sel, out, why.str());
+          break;
+        }
+      }
       if (empty_frames_ < switch_frames) break;
+      if (state_ == NavState::kExitRow) {
+        leave_row(stamp_s, detect, primary, sel, out, "both cameras empty");
+        break;
+      }
       // The primary camera lost the row: ask the secondary one.
       const CameraId secondary = other(camera_);
       Detections second;
@@ -334,60 +458,31 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
       Selection sel2 = select(secondary, second);
       const bool crops2 =
           static_cast<int>(sel2.inside.size()) >= std::max(1, config_.min_crops_for_fit);
-      if (state_ == NavState::kFollowRow) {
-        if (crops2) {
-          ++rows_followed_;
-          camera_ = secondary;
-          std::ostringstream what;
-          what << "end of row " << rows_followed_ << ": " << to_string(other(camera_))
-               << " camera empty, " << to_string(camera_) << " camera sees " << sel2.inside.size()
-               << " crops";
-          transition(stamp_s, NavState::kExitRow, what.str());
-          sel = std::move(sel2);
-          empty_frames_ = 0;
-          out.reset_controller = true;
-        } else if (follow_distance_m_ < kMinRowFollowM) {
-          // Just after entering: the first crops at the image edge came and went (bumpy ground,
-          // the robot swinging onto the row). Keep entering instead of giving up.
-          std::ostringstream what;
-          what << "window empty after " << follow_distance_m_ << " m of the row: entering again";
-          transition(stamp_s, NavState::kEnterRow, what.str());
-          blind_distance_m_ += follow_distance_m_;
-          enter_frames_ = 0;
-          empty_frames_ = 0;
-          out.reset_controller = true;
-        } else {
-          done_reason_ = "lost the row";
-          done_cause_ = DoneCause::kRowLost;
-          transition(stamp_s, NavState::kDone, "window empty in both cameras while following");
-        }
-      } else if (crops2) {
-        // The camera we left sees the row again (a gap in the row, not its end): resume.
+      if (crops2) {
+        ++rows_followed_;
         camera_ = secondary;
-        transition(
-            stamp_s, NavState::kFollowRow,
-            "row seen again by the " + std::string(to_string(camera_)) + " camera: it was a gap");
-        --rows_followed_;
+        std::ostringstream what;
+        what << "end of row " << rows_followed_ << ": " << to_string(other(camera_))
+             << " camera empty, " << to_string(camera_) << " camera sees " << sel2.inside.size()
+             << " crops";
+        transition(stamp_s, NavState::kExitRow, what.str());
         sel = std::move(sel2);
         empty_frames_ = 0;
         out.reset_controller = true;
-      } else {
-        // Out of the row: shift the window one row over and drive the other way.
-        const double spacing = row_spacing_for_shift_m();
-        // Straighten the window where the row was last seen, then shift it sideways.
-        window_.offset_m += window_.slope * anchor_x_m_ + config_.next_row_side * spacing;
-        window_.slope = 0.0;
-        direction_ = -direction_;
-        blind_distance_m_ = 0.0;
+      } else if (follow_distance_m_ < kMinRowFollowM) {
+        // Just after entering: the first crops at the image edge came and went (bumpy ground,
+        // the robot swinging onto the row). Keep entering instead of giving up.
+        std::ostringstream what;
+        what << "window empty after " << follow_distance_m_ << " m of the row: entering again";
+        transition(stamp_s, NavState::kEnterRow, what.str());
+        blind_distance_m_ += follow_distance_m_;
         enter_frames_ = 0;
         empty_frames_ = 0;
-        std::ostringstream what;
-        what << "both cameras empty: window shifted by " << spacing << " m to the "
-             << (config_.next_row_side > 0 ? "left" : "right") << ", driving "
-             << (direction_ > 0 ? "forward" : "backward");
-        transition(stamp_s, NavState::kEnterRow, what.str());
-        sel = select(camera_, primary);  // re-select with the shifted window
         out.reset_controller = true;
+      } else {
+        done_reason_ = "lost the row";
+        done_cause_ = DoneCause::kRowLost;
+        transition(stamp_s, NavState::kDone, "window empty in both cameras while following");
       }
       break;
     }
@@ -422,7 +517,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
   out.state = state_;
   out.camera = camera_;
   if (state_ == NavState::kDone) return out;
-  out.v_ref_mps = direction_ * config_.forward_speed_mps;
+  out.v_ref_mps = direction_ * speed_mps(sel);
   out.plants_seen = sel.plants;
   const bool fitted = fit_and_track(camera_, sel, out);
   if (!fitted && state_ == NavState::kEnterRow && config_.steer_blind_to_window &&
@@ -434,7 +529,11 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
 
   if (exiting && config_.exit_steering == Steering::kHeading && out.crops_in_window >= 2) {
     // The window's slope is the row's direction in R: turn to make it zero.
-    out.omega_radps = config_.heading_gain_per_s * std::atan(window_.slope);
+    // Past the last plant the robot may turn away from the next row (see exit_turn_rad).
+    const double target_rad = distance_past_row_end_m() > 0.0 && row_end_known_
+                                  ? -config_.next_row_side * direction_ * config_.exit_turn_rad
+                                  : 0.0;
+    out.omega_radps = config_.heading_gain_per_s * (std::atan(window_.slope) + target_rad);
   }
   if (config_.estimate_row_spacing && state_ == NavState::kFollowRow) observe_neighbours(sel);
   return out;

@@ -1,10 +1,12 @@
 // The navigation scheme driven by scripted detections, and by a kinematic robot on a small
 // synthetic field (no rendering) through the real run loop: states, camera swaps, window
 // shifts, hysteresis.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -272,4 +274,167 @@ TEST_CASE("navigation: kinematic robot covers a small field row by row", "[navig
   CHECK(m.maneuvers_m.size() == 2);
   CHECK(m.maneuver_space_m > 0.3);
   CHECK(m.maneuver_space_m < 2.5);
+}
+
+namespace {
+
+struct KinematicWorldEdit {
+  test::KinematicWorld& world;
+  Scenario& scenario;
+};
+
+/// The kinematic field run through the real loop and `ibvs` at `speed_mps`; `edit` changes the
+/// world (gaps) and the navigation section before the run.
+RunResult kinematic_run(int rows, double length_m, double speed_mps,
+                        const std::function<void(KinematicWorldEdit&)>& edit = {}) {
+  auto world = test::KinematicWorld::rows(rows, length_m, 0.5);
+  PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
+  std::shared_ptr<Controller> controller = host.create_controller("ibvs");
+  controller->configure(defaults_of(controller->parameters()));
+  Scenario sc = test::kinematic_scenario(world, controller);
+  sc.navigation.set("forward_speed_mps", speed_mps);
+  sc.run.set("max_sim_time_s", 300.0);
+  KinematicWorldEdit e{*world, sc};
+  if (edit) edit(e);
+  return run_field(sc, {}, RunControl{});
+}
+
+std::string event_log(const RunResult& result) {
+  std::string log;
+  for (const auto& e : result.record.events) log += format_event(e) + "\n";
+  log += result.stop.message + "\nmissed per row:";
+  for (const auto& row : result.metrics.rows) log += " " + std::to_string(row.missed);
+  log += "\nmaneuvers:";
+  for (double m : result.metrics.maneuvers_m) log += " " + std::to_string(m);
+  if (const char* path = std::getenv("CROPNAV_TEST_DUMP")) {
+    std::ofstream dump(path);
+    write_trajectory_csv(result.record, dump);
+  }
+  return log;
+}
+
+/// Largest travel of the robot past x = length_m (the rows' far end) and before x = 0.
+double overshoot_m(const RunResult& result, double length_m) {
+  double worst = 0.0;
+  for (const TrajectorySample& s : result.record.samples)
+    worst = std::max({worst, s.x_m - length_m, -s.x_m - 1.0});  // it starts 0.6 m before x = 0
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("navigation: from 0.25 to 1.0 m/s every row, halting near the row end",
+          "[navigation][speed]") {
+  // At 1.0 m/s the shift used to come when the other camera's window emptied (its whole view
+  // past the row end) plus the braking distance: ~2 m past the end, and the blind travel after
+  // the shift, counted as path length while still braking away, gave up before the next row.
+  for (const double speed : {0.25, 0.5, 1.0}) {
+    const RunResult result = kinematic_run(4, 4.0, speed);
+    INFO("speed " << speed << "\n" << event_log(result));
+    const RunMetrics& m = result.metrics;
+    CHECK(result.stop.code == StopCode::kFieldDone);
+    CHECK(m.completed);
+    CHECK(m.rows_visited == 4);
+    CHECK(m.mean_dist_cm < 3.0);
+    // exit_overshoot_m (1.0) less the braking the plan overestimates.
+    CHECK(m.maneuver_space_m < 1.0);
+    CHECK(overshoot_m(result, 4.0) < 1.0);
+  }
+}
+
+TEST_CASE("navigation: a long row at 1.0 m/s", "[navigation][speed]") {
+  const RunResult result = kinematic_run(2, 12.0, 1.0);
+  INFO(event_log(result));
+  CHECK(result.metrics.completed);
+  CHECK(result.metrics.rows_visited == 2);
+  CHECK(result.metrics.maneuver_space_m < 1.0);
+}
+
+TEST_CASE("navigation: a gap longer than the camera's view is not a row end",
+          "[navigation][speed]") {
+  // 0.9 m without plants in the middle of row 0: the front window empties (its view is 0.8 m
+  // long), the back camera still sees the row; at the planned halt the front camera sees the
+  // plants after the gap again, so the robot follows on instead of shifting.
+  const RunResult result = kinematic_run(2, 5.0, 1.0, [](KinematicWorldEdit& e) {
+    auto& plants = e.world.truth.plants;
+    plants.erase(std::remove_if(plants.begin(), plants.end(),
+                                [](const GroundTruthPlant& p) {
+                                  return p.row == 0 && p.x_m > 2.0 && p.x_m < 2.9;
+                                }),
+                 plants.end());
+  });
+  const std::string log = event_log(result);
+  INFO(log);
+  CHECK(log.find("it was a gap") != std::string::npos);
+  CHECK(result.metrics.completed);
+  CHECK(result.metrics.rows_visited == 2);
+}
+
+TEST_CASE("navigation: the next-row search counts progress along the row axis",
+          "[navigation][speed]") {
+  // After the shift the robot first brakes away from the next row: that travel is no
+  // progress. Only travel towards the row, along its axis, counts against enter_max_distance_m.
+  const CameraSetup front = camera(false), back = camera(true);
+  NavigationConfig config = test_config();  // enter_max_distance_m 1
+  config.headland_max_m = 50.0;
+  Navigation nav(config, front, back);
+  const double dt = 0.05;
+  int tick = 0;
+  auto step = [&](std::vector<double> f, std::vector<double> b, double v_mps) {
+    nav.update(tick++ * dt, [&](CameraId id, Detections& out) {
+      out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b);
+      return true;
+    });
+    nav.on_command(VelocityCommand{v_mps, 0.0}, dt);
+  };
+  for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);  // following row 1
+  for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);     // front past the row end: exit_row
+  REQUIRE(nav.state() == NavState::kExitRow);
+  for (int i = 0; i < 60 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
+  REQUIRE(nav.state() == NavState::kEnterRow);
+  // 1.5 m still forward (away from the next row, which lies behind): no progress.
+  for (int i = 0; i < 60; ++i) step({}, {}, 0.5);
+  // 2 m backwards, towards it: 0.5 m beyond the shift point, still searching.
+  for (int i = 0; i < 80; ++i) step({}, {}, -0.5);
+  CHECK(nav.state() == NavState::kEnterRow);
+  // 0.6 m more: beyond enter_max_distance_m, the search gives up.
+  for (int i = 0; i < 24 && nav.state() != NavState::kDone; ++i) step({}, {}, -0.5);
+  CHECK(nav.state() == NavState::kDone);
+  CHECK(nav.done_cause() == Navigation::DoneCause::kFieldDone);
+}
+
+TEST_CASE("navigation: the shift comes at the planned halt past the last plant",
+          "[navigation][speed]") {
+  // Scripted: the back camera keeps seeing the row (its view is long); the dead-reckoned last
+  // plant decides. At 1.0 m/s the stopping distance (0.1 s latency, 1 m/s² braking) is 0.6 m.
+  const CameraSetup front = camera(false), back = camera(true);
+  NavigationConfig config = test_config();
+  config.forward_speed_mps = 1.0;
+  config.headland_speed_mps = 1.0;
+  config.exit_overshoot_m = 1.0;
+  Navigation nav(config, front, back);
+  const double dt = 0.05;
+  int tick = 0;
+  double shift_past_m = -1.0;
+  for (; tick < 200 && !(nav.rows_followed() > 0 && nav.state() == NavState::kEnterRow); ++tick) {
+    // Robot at x = tick·dt·1.0 m; the row ends at x = 3 m.
+    const double x = tick * dt;
+    const NavigationOutput o = nav.update(tick * dt, [&](CameraId id, Detections& out) {
+      out.clear();
+      // A plant every 0.1 m up to x = 3, seen where each camera looks.
+      const CameraSetup& cam = id == CameraId::kFront ? front : back;
+      for (double px = 0.0; px <= 3.0 + 1e-9; px += 0.1) {
+        double u, v;
+        if (project_robot_point(cam, Vec3{px - x, 0.0, 0.0}, u, v) && u >= 0 && u <= 639 &&
+            v >= 0 && v <= 479)
+          out.plants.push_back({u, v, 50.0});
+      }
+      return true;
+    });
+    if (o.state == NavState::kEnterRow && nav.rows_followed() > 0) shift_past_m = x - 3.0;
+    nav.on_command(VelocityCommand{1.0, 0.0}, dt);
+  }
+  REQUIRE(nav.state() == NavState::kEnterRow);
+  // Shift at 1.0 - 0.6 = 0.4 m past the last plant (one tick of 5 cm resolution).
+  CHECK(shift_past_m == Approx(0.4).margin(0.06));
 }

@@ -51,6 +51,21 @@ struct NavigationConfig {
   // Travel since the window last held a row, after which the robot stops (safe stop, typed
   // reason): it never drives further than this into the headland or the next field.
   double headland_max_m = 5.0;
+  // Speed-aware row end: the last plant of the row is tracked by dead reckoning from the frame
+  // that saw it (and by the other camera once it sees the row end), and the window is shifted
+  // when the robot, braking at braking_decel_mps2 after frame_latency_s, will come to a halt
+  // exit_overshoot_m past it. Waiting for the other camera's window to empty instead put the
+  // halt one camera view plus the braking distance past the row end (2 m at 1 m/s).
+  double exit_overshoot_m = 1.0;
+  double braking_decel_mps2 = 1.0;
+  double frame_latency_s = 0.1;
+  // |v| while the row end is in view ahead, in exit_row, in enter_row and the first metre of a
+  // row: a fast robot brakes before the row end, and swings onto the next row at this speed.
+  double headland_speed_mps = 0.5;
+  // exit_row past the last plant: turn this far away from the next row (heading steering), so
+  // that backing out after the shift already moves sideways onto it (a three-point turn):
+  // without it the whole sideways move waited for the reversal and took ~1.2 m of headland.
+  double exit_turn_rad = 0.0;
   // Row evidence must look like a row: the window's crops per metre of width at least this many
   // times those in the soil between the rows beside it. Noise is spread evenly; a row is not.
   // Off by default: on the default field together with the yaw-rate low-pass it lost a row
@@ -87,9 +102,21 @@ struct NavigationConfig {
     v.field("frames_to_enter", frames_to_enter, Unit{}, Range{1, 1000},
             "consecutive frames with crops in the shifted window to start a row");
     v.field("enter_max_distance_m", enter_max_distance_m, Unit{"m"}, Range{0.1, 100.0},
-            "blind travel after a window shift before the field counts as done");
+            "travel along the row axis after a window shift (dead reckoning) before the field "
+            "counts as done");
     v.field("headland_max_m", headland_max_m, Unit{"m"}, Range{0.5, 100.0},
             "travel without a row (since the window last held one) before a safe stop");
+    v.field("exit_overshoot_m", exit_overshoot_m, Unit{"m"}, Range{0.1, 5.0},
+            "where the robot halts past the row's last plant before it shifts to the next row");
+    v.field("braking_decel_mps2", braking_decel_mps2, Unit{"m/s^2"}, Range{0.1, 20.0},
+            "deceleration assumed to plan the halt past the row end");
+    v.field("frame_latency_s", frame_latency_s, Unit{"s"}, Range{0.0, 2.0},
+            "image-to-command latency assumed to plan the halt past the row end");
+    v.field("headland_speed_mps", headland_speed_mps, Unit{"m/s"}, Range{0.05, 2.0},
+            "|v| cap while the row end is in view, in exit_row and enter_row");
+    v.field("exit_turn_deg", exit_turn_rad, Unit{"deg"}, Range{0.0, 60.0},
+            "exit_row past the row end: heading away from the next row before the reversal",
+            kDegreesAsRadians);
     v.field("row_contrast_min", row_contrast_min, Unit{}, Range{0.0, 100.0},
             "window crop density over the density between the rows needed to count as a row "
             "(0: any crop counts)");
@@ -175,6 +202,9 @@ class Navigation {
 
   /// Travel (commanded, dead reckoning) since the window last held a row.
   double distance_without_row_m() const { return distance_without_row_m_; }
+  /// Travel past the last plant of the row being left, along the direction of travel (negative
+  /// before it); meaningful in follow_row and exit_row.
+  double distance_past_row_end_m() const { return -direction_ * row_end_x_m_; }
 
   NavState state() const { return state_; }
   CameraId camera() const { return camera_; }
@@ -218,6 +248,17 @@ class Navigation {
   /// max_side_m: its lateral distance from the window centre.
   bool nearest_row_beside(const Selection& selection, double max_side_m, double& side_m) const;
   void transition(double stamp_s, NavState to, const std::string& detail);
+  /// Ground x_R of the bottom and top centre pixels of camera `id` (its view along the robot).
+  void view_extent(CameraId id, double& near_x_m, double& far_x_m) const;
+  /// Records the window's crop farthest along the direction of travel as the row's end.
+  void note_row_end(const Selection& selection, bool only_if_farther);
+  /// Speed for this tick: forward_speed_mps, capped near the row end and in the headland.
+  double speed_mps(const Selection& selection) const;
+  /// Travel still needed to halt from the current speed (latency plus braking).
+  double stopping_distance_m() const;
+  /// The exit_row decision: shift to the next row, or resume following after a gap.
+  void leave_row(double stamp_s, const DetectionSource& detect, const Detections& primary,
+                 Selection& selection, NavigationOutput& out, const std::string& why);
 
   NavigationConfig config_;
   CameraSetup front_, back_;
@@ -231,7 +272,11 @@ class Navigation {
   double last_stamp_s_ = 0.0;
   int empty_frames_ = 0;
   int enter_frames_ = 0;
-  double blind_distance_m_ = 0.0;
+  double blind_distance_m_ = 0.0;  // along the row axis, in the direction of travel
+  double row_end_x_m_ = 0.0;       // x_R of the row's last plant (dead reckoning)
+  bool row_end_known_ = false;
+  double speed_now_mps_ = 0.0;      // |v| of the last command
+  bool dead_reckoning_ = false;     // on_command() was called: distances come from the commands
   double follow_distance_m_ = 0.0;  // travelled in the current follow_row segment
   double distance_without_row_m_ = 0.0;
   int rows_followed_ = 0;
