@@ -60,7 +60,7 @@ RowFeature row_feature_from_line(double a_px, double b, const CameraIntrinsics& 
 namespace {
 constexpr double kMinSlopeSpanM = 0.2;  // crops' extent along x_R needed to update the slope
 constexpr double kMinRowFollowM = 1.5;  // shorter follow_row segments that lose the row re-enter
-constexpr double kSettleM = 1.0;  // first metre of a row at the headland speed: still swinging on
+constexpr double kSettleM = 1.5;  // a row's first 1.5 m at the headland speed: still swinging on
 // The row end counts as in view when the farthest crop is this share of the view short of its
 // far edge (plants are 5-15 cm apart; a third of the Husky's 0.8 m view is a few of them).
 constexpr double kRowEndInViewFraction = 0.35;
@@ -431,7 +431,8 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
     case NavState::kFollowRow:
     case NavState::kExitRow: {
       if (state_ == NavState::kFollowRow) {
-        follow_distance_m_ += config_.forward_speed_mps * dt_s;
+        // The speed actually commanded (it may be capped or ramping), else the cruise speed.
+        follow_distance_m_ += (dead_reckoning_ ? speed_now_mps_ : config_.forward_speed_mps) * dt_s;
         note_row_end(sel, false);
       } else {
         note_row_end(sel, true);

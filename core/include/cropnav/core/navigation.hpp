@@ -59,7 +59,7 @@ struct NavigationConfig {
   double exit_overshoot_m = 1.0;
   double braking_decel_mps2 = 1.0;
   double frame_latency_s = 0.1;
-  // |v| while the row end is in view ahead, in exit_row, in enter_row and the first metre of a
+  // |v| while the row end is in view ahead, in exit_row, in enter_row and the first 1.5 m of a
   // row: a fast robot brakes before the row end, and swings onto the next row at this speed.
   double headland_speed_mps = 0.5;
   // exit_row past the last plant: turn this far away from the next row (heading steering), so
