@@ -328,7 +328,7 @@ TEST_CASE("navigation: from 0.25 to 1.0 m/s every row, halting near the row end"
   // At 1.0 m/s the shift used to come when the other camera's window emptied (its whole view
   // past the row end) plus the braking distance: ~2 m past the end, and the blind travel after
   // the shift, counted as path length while still braking away, gave up before the next row.
-  for (const double speed : {0.25, 0.5, 1.0}) {
+  for (const double speed : {0.25, 0.5, 0.7, 1.0}) {
     const RunResult result = kinematic_run(4, 4.0, speed);
     INFO("speed " << speed << "\n" << event_log(result));
     const RunMetrics& m = result.metrics;
