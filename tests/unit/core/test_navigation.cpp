@@ -336,9 +336,10 @@ TEST_CASE("navigation: from 0.25 to 1.0 m/s every row, halting near the row end"
     CHECK(m.completed);
     CHECK(m.rows_visited == 4);
     CHECK(m.mean_dist_cm < 3.0);
-    // exit_overshoot_m (1.0) less the braking the plan overestimates.
-    CHECK(m.maneuver_space_m < 1.0);
-    CHECK(overshoot_m(result, 4.0) < 1.0);
+    // exit_overshoot_m less the braking the plan overestimates.
+    const double planned_m = test_config().exit_overshoot_m;
+    CHECK(m.maneuver_space_m < planned_m);
+    CHECK(overshoot_m(result, 4.0) < planned_m);
   }
 }
 
@@ -347,7 +348,7 @@ TEST_CASE("navigation: a long row at 1.0 m/s", "[navigation][speed]") {
   INFO(event_log(result));
   CHECK(result.metrics.completed);
   CHECK(result.metrics.rows_visited == 2);
-  CHECK(result.metrics.maneuver_space_m < 1.0);
+  CHECK(result.metrics.maneuver_space_m < test_config().exit_overshoot_m);
 }
 
 TEST_CASE("navigation: a gap longer than the camera's view is not a row end",
