@@ -12,16 +12,13 @@
 #include <string>
 #include <vector>
 
+#include "files.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using cropnav::test::slurp;
 
 struct FaultRun {
   int exit_code = -1;

@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "files.hpp"
 #include "process.hpp"
 
 namespace fs = std::filesystem;
@@ -33,12 +34,7 @@ using cropnav::test::run_process;
 
 namespace {
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using cropnav::test::slurp;
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir = fs::path(CROPNAV_BINARY_DIR) / "tests" / ("outputs-" + name);

@@ -15,16 +15,13 @@
 #include <string>
 #include <thread>
 
+#include "files.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using cropnav::test::slurp;
 
 int run(const std::string& args, const fs::path& out) {
   fs::remove_all(out);

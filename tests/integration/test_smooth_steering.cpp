@@ -11,16 +11,13 @@
 #include <sstream>
 #include <string>
 
+#include "files.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using cropnav::test::slurp;
 
 /// Runs the tiny field with `args` and returns its metrics.json.
 std::string run_tiny(const std::string& args, const fs::path& out) {

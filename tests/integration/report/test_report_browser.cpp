@@ -11,18 +11,14 @@
 #include <sstream>
 #include <string>
 
+#include "files.hpp"
 #include "process.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using cropnav::test::slurp;
 
 // Runs in the page once everything has loaded and writes its verdict into the DOM, which
 // --dump-dom prints: how many images there are and which of them did not decode.

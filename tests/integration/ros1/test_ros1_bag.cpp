@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "cropnav/ros1/bag_io.hpp"
+#include "files.hpp"
 #include "ros_test_support.hpp"
 
 namespace cropnav::test {
@@ -41,13 +42,6 @@ std::vector<SimCommand> read_commands(const std::string& csv_path) {
       out.push_back({std::stod(c[0]), std::stod(c[4]), std::stod(c[5])});
   }
   return out;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 /// A short simulated run on the tiny field, recorded. Low resolution keeps it fast.

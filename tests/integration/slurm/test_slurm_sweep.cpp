@@ -13,18 +13,14 @@
 #include <thread>
 #include <vector>
 
+#include "files.hpp"
 #include "process.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using cropnav::test::slurp;
 
 // The tiny field at low resolution, two speeds times the given seeds.
 fs::path write_sweep(const std::string& name, const std::string& seeds, const std::string& grid) {

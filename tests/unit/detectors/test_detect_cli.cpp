@@ -11,23 +11,19 @@
 #include <regex>
 #include <sstream>
 
+#include "files.hpp"
 #include "synthetic_field.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
+using cropnav::test::slurp;
+
 struct Result {
   int exit_code = -1;
   std::string out, err;
 };
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir = fs::path(CROPNAV_BINARY_DIR) / "tests" / "tmp_detectors" / name;

@@ -9,6 +9,7 @@
 
 #include "cropnav/core/config.hpp"
 #include "cropnav/core/host.hpp"
+#include "files.hpp"
 #include "sim_rig.hpp"
 
 using namespace cropnav;
@@ -16,6 +17,8 @@ using cropnav::test::overrides;
 using cropnav::test::SimRig;
 
 namespace {
+
+using cropnav::test::slurp;
 
 std::shared_ptr<Detector> truth_detector(const PluginHost& host, const Backend& backend,
                                          const std::vector<std::string>& sets = {}) {
@@ -30,13 +33,6 @@ std::vector<std::string> mid_row_world() {
   auto world = cropnav::test::tiny_world();
   world.push_back("start.distance_m=-1.5");  // inside the first row, plants all around
   return world;
-}
-
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 }  // namespace

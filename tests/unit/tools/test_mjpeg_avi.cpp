@@ -18,6 +18,7 @@
 
 #include "cropnav/tools/files.hpp"
 #include "cropnav/tools/mjpeg_avi.hpp"
+#include "files.hpp"
 
 using cropnav::tools::MjpegAviWriter;
 using cropnav::tools::OutputError;
@@ -25,18 +26,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using cropnav::test::slurp;
+
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("cropnav-mjpeg-avi-" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
-}
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 std::uint32_t u32_at(const std::string& bytes, size_t at) {
