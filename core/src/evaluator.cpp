@@ -223,16 +223,55 @@ RunMetrics evaluate_run(const GroundTruth& truth, const RunRecord& record,
     segments.push_back({i, j, -1});
     i = j;
   }
+  // Each row's bounding box: the distance to it bounds the distance to the row from below, so
+  // the vote skips rows that cannot be nearer than the best so far (the same rows win; the
+  // vote no longer costs every row's polyline per sample, which grew with the field).
+  struct Box {
+    double x0, y0, x1, y1;
+  };
+  std::vector<Box> boxes(truth.rows.size());
+  for (size_t r = 0; r < truth.rows.size(); ++r) {
+    const GroundTruthRow& row = truth.rows[r];
+    Box b{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (size_t k = 0; k < row.x_m.size() && k < row.y_m.size(); ++k) {
+      b.x0 = std::min(b.x0, row.x_m[k]);
+      b.x1 = std::max(b.x1, row.x_m[k]);
+      b.y0 = std::min(b.y0, row.y_m[k]);
+      b.y1 = std::max(b.y1, row.y_m[k]);
+    }
+    boxes[r] = b;
+  }
+  std::vector<double> below(truth.rows.size());  // per sample: distance to each row's box
   double sum = 0.0, sum2 = 0.0;
   for (Segment& seg : segments) {
     std::map<int, int> votes;
     for (size_t i = seg.begin; i < seg.end; ++i) {
       if (!has_pose(samples[i])) continue;
+      const double x = samples[i].x_m, y = samples[i].y_m;
+      // The row whose box is nearest gives a first bound; the rows are then visited in order
+      // as before, so among rows at the same distance the first still wins.
+      int nearest_box = 0;
+      for (int r = 0; r < m.rows_total; ++r) {
+        const Box& b = boxes[r];
+        below[r] =
+            std::hypot(std::max({b.x0 - x, 0.0, x - b.x1}), std::max({b.y0 - y, 0.0, y - b.y1}));
+        if (below[r] < below[nearest_box]) nearest_box = r;
+      }
+      PolylineDistance seed;
+      if (m.rows_total > 0)
+        seed = distance_to_polyline(truth.rows[nearest_box].x_m, truth.rows[nearest_box].y_m, x, y);
+      const double bound = m.rows_total > 0 && seed.interior
+                               ? seed.distance_m
+                               : std::numeric_limits<double>::infinity();
       int best_row = -1;
       double best = std::numeric_limits<double>::infinity();
       for (int r = 0; r < m.rows_total; ++r) {
-        const PolylineDistance d = distance_to_polyline(truth.rows[r].x_m, truth.rows[r].y_m,
-                                                        samples[i].x_m, samples[i].y_m);
+        // A margin for rounding: a row skipped here is certainly farther than the nearest.
+        if (below[r] > std::min(best, bound) + 1e-9) continue;
+        const PolylineDistance d =
+            r == nearest_box ? seed
+                             : distance_to_polyline(truth.rows[r].x_m, truth.rows[r].y_m, x, y);
         if (d.interior && d.distance_m < best) {
           best = d.distance_m;
           best_row = r;

@@ -49,7 +49,6 @@ struct PhysicsWorld::Impl {
   btSequentialImpulseConstraintSolver solver;
   std::unique_ptr<btDiscreteDynamicsWorld> world;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
-  std::vector<std::unique_ptr<btMotionState>> motion_states;
   std::vector<std::unique_ptr<btRigidBody>> bodies;
   std::vector<std::unique_ptr<btTypedConstraint>> constraints;
   btRigidBody* chassis = nullptr;
@@ -65,9 +64,11 @@ struct PhysicsWorld::Impl {
                         int mask = kGroupAll) {
     btVector3 inertia(0, 0, 0);
     if (mass_kg > 0.0) shape->calculateLocalInertia(mass_kg, inertia);
-    motion_states.push_back(std::make_unique<btDefaultMotionState>(pose));
-    btRigidBody::btRigidBodyConstructionInfo info(mass_kg, motion_states.back().get(), shape.get(),
-                                                  inertia);
+    // No motion state: poses are read from the bodies directly, and Bullet would otherwise
+    // interpolate and copy every body's transform into it after each step (a few % of a
+    // render-free run) for nobody. The start pose is the same either way.
+    btRigidBody::btRigidBodyConstructionInfo info(mass_kg, nullptr, shape.get(), inertia);
+    info.m_startWorldTransform = pose;
     info.m_friction = friction;
     info.m_rollingFriction = 0.0;
     info.m_restitution = 0.0;

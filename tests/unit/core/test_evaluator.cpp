@@ -1,10 +1,12 @@
 // The ground-truth metrics of DESIGN.md section 7 on hand-made trajectories with known answers.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cropnav/core/evaluator.hpp"
 
@@ -201,4 +203,52 @@ TEST_CASE("evaluator: trajectory.csv has one line per sample and the issue's col
   const std::string text = csv.str();
   CHECK(text.rfind("t_s,x_m,y_m,yaw_rad,v_mps,omega_radps,state,camera,e_x,e_theta_rad", 0) == 0);
   CHECK(std::count(text.begin(), text.end(), '\n') == 1 + static_cast<long>(rec.samples.size()));
+}
+
+TEST_CASE("evaluator: the followed row on a many-row field with overlapping wavy rows",
+          "[evaluator]") {
+  // 40 s-shaped rows 0.5 m apart with a 0.6 m sine: every row's bounding box overlaps its
+  // neighbours', so skipping rows by their boxes must still find the nearest. The path weaves
+  // across rows 14-22.
+  GroundTruth t;
+  for (int r = 0; r < 40; ++r) {
+    GroundTruthRow row;
+    const double y0 = 0.5 * r;
+    for (int k = 0; k <= 400; ++k) {
+      row.x_m.push_back(0.05 * k);
+      row.y_m.push_back(y0 + 0.6 * std::sin(2.0 * M_PI * 0.05 * k / 5.0));
+    }
+    t.rows.push_back(row);
+  }
+  RunRecord rec = start_at(0.5, 9.0);
+  for (int k = 1; k <= 20; ++k)
+    leg(rec, 0.5 + 0.9 * k, 9.0 + 1.6 * std::sin(0.7 * k), NavState::kFollowRow);
+  const RunMetrics m = evaluate_run(t, rec);
+
+  // The reference: every row's polyline for every sample.
+  std::vector<int> votes(t.rows.size(), 0);
+  for (const TrajectorySample& s : rec.samples) {
+    int best_row = -1;
+    double best = INFINITY;
+    for (size_t r = 0; r < t.rows.size(); ++r) {
+      const PolylineDistance d = distance_to_polyline(t.rows[r].x_m, t.rows[r].y_m, s.x_m, s.y_m);
+      if (d.interior && d.distance_m < best) {
+        best = d.distance_m;
+        best_row = static_cast<int>(r);
+      }
+    }
+    if (best_row >= 0) ++votes[best_row];
+  }
+  const int row = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+  double sum = 0.0;
+  int n = 0;
+  for (const TrajectorySample& s : rec.samples) {
+    const PolylineDistance d = distance_to_polyline(t.rows[row].x_m, t.rows[row].y_m, s.x_m, s.y_m);
+    if (!d.interior) continue;
+    sum += d.distance_m;
+    ++n;
+  }
+  REQUIRE(n > 0);
+  CHECK(m.distance_samples == n);
+  CHECK(m.mean_dist_cm == 100.0 * (sum / n));  // the same row and the same sums, exactly
 }
