@@ -4,10 +4,19 @@
 // cameras at 20 Hz) as a separate process, reporting simulated seconds per wall second from
 // its metrics.json; arg 1 runs the render-free mode (truth detector, backend.params.render
 // false) instead.
+// Both report sim seconds per second of the child's CPU too (user + sys from getrusage), which a
+// loaded machine disturbs far less than the wall clock.
+// BM_RenderFreeRun: the same render-free run in this process (load_scenario + run_field, no
+// observers): sim seconds per wall and per CPU second of the loop, for the default field and,
+// limited to 40 s simulated, for 4, 32 and 200 rows.
+// BM_RenderFreeTick: one render-free tick of the sim backend and the truth detector (step,
+// then grab, true_view and detect of the front camera) on 4, 32 and 200 rows: must not grow.
 // BM_TickStages: one control tick taken apart: physics (12 steps at 240 Hz), render (GL calls
 // and rasterising; shadow_pass_ms: the GL calls of the sun's depth pass, part of it), readback
 // (glReadPixels and RGBA -> RGB), image noise (sigma 5), exg detect.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
+#include <time.h>
 
 #include <chrono>
 #include <cmath>
@@ -20,6 +29,7 @@
 
 #include "cropnav/core/config.hpp"
 #include "cropnav/core/host.hpp"
+#include "cropnav/core/run_loop.hpp"
 #include "cropnav/simulator/field.hpp"
 #include "cropnav/simulator/image_noise.hpp"
 #include "cropnav/simulator/physics.hpp"
@@ -37,6 +47,26 @@ double json_number(const std::string& text, const std::string& key) {
   return std::strtod(text.c_str() + at + key.size() + 3, nullptr);
 }
 
+// User + system CPU of the finished child processes so far.
+double children_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+double process_cpu_s() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+std::vector<Override> sets(const std::vector<std::string>& text) {
+  std::vector<Override> out;
+  for (const auto& t : text) out.push_back(parse_override(t));
+  return out;
+}
+
 void BM_WholeRun(benchmark::State& state) {
   namespace fs = std::filesystem;
   const bool render_free = state.range(0) != 0;
@@ -47,6 +77,7 @@ void BM_WholeRun(benchmark::State& state) {
   if (render_free) command += " --set detector.plugin=truth --set backend.params.render=false";
   command += " > " + out.string() + ".log 2>&1";
   double sim_s = 0.0, wall_s = 0.0;
+  const double cpu0_s = children_cpu_s();
   for (auto _ : state) {
     fs::remove_all(out);
     if (std::system(command.c_str()) != 0) {
@@ -60,6 +91,8 @@ void BM_WholeRun(benchmark::State& state) {
     wall_s += json_number(text.str(), "wall_time_s");
   }
   state.counters["sim_s_per_wall_s"] = sim_s / wall_s;
+  // The whole process (start-up, evaluation and outputs too), so below the loop's own rate.
+  state.counters["sim_s_per_process_cpu_s"] = sim_s / (children_cpu_s() - cpu0_s);
   state.counters["sim_s"] = sim_s / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_WholeRun)
@@ -70,10 +103,104 @@ BENCHMARK(BM_WholeRun)
     ->Unit(benchmark::kSecond)
     ->UseRealTime();
 
+// The render-free run in-process: rows 0 is the default field to its end, otherwise that many
+// rows for 40 s simulated. Counters per second of the loop (run_field: start, ticks and the
+// evaluation; wall from its own clock, CPU of this process).
+void BM_RenderFreeRun(benchmark::State& state) {
+  const PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
+  std::vector<std::string> text = {"detector.plugin=truth", "backend.params.render=false"};
+  if (state.range(0) > 0) {
+    text.push_back("world.field.rows=" + std::to_string(state.range(0)));
+    text.push_back("run.max_sim_time_s=40");
+  }
+  const Scenario sc = load_scenario(
+      std::string(CROPNAV_SOURCE_DIR) + "/worlds/paper_test_field.yaml", sets(text), host);
+  double sim_s = 0.0, wall_s = 0.0, cpu_s = 0.0;
+  long ticks = 0;
+  for (auto _ : state) {
+    const double cpu0_s = process_cpu_s();
+    const RunResult result = run_field(sc, {}, RunControl{});
+    cpu_s += process_cpu_s() - cpu0_s;
+    sim_s += result.metrics.sim_time_s;
+    wall_s += result.wall_time_s;
+    ticks += result.counters.ticks;
+    if (result.stop.code != StopCode::kFieldDone && result.stop.code != StopCode::kTimeLimit) {
+      state.SkipWithError(("run stopped: " + result.stop.message).c_str());
+      return;
+    }
+  }
+  state.counters["sim_s_per_wall_s"] = sim_s / wall_s;
+  state.counters["sim_s_per_cpu_s"] = sim_s / cpu_s;
+  state.counters["cpu_ms_per_tick"] = 1e3 * cpu_s / static_cast<double>(std::max(1L, ticks));
+  state.counters["sim_s"] = sim_s / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_RenderFreeRun)
+    ->Arg(0)
+    ->Arg(4)
+    ->Arg(32)
+    ->Arg(200)
+    ->ArgName("rows")
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
+
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
+
+// One render-free tick on a field of state.range(0) rows: the backend's step (physics) and the
+// front camera's grab + truth detection (true_view's cell lookup and the projection).
+void BM_RenderFreeTick(benchmark::State& state) {
+  const PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
+  auto robot = host.create_robot("husky");
+  robot->configure(defaults_of(robot->parameters()));
+  auto backend = host.create_backend("sim");
+  backend->configure(
+      params_from_overrides(backend->parameters(), sets({"render=false"}), "backend.params"));
+  auto detector = host.create_detector("truth");
+  detector->configure(defaults_of(detector->parameters()));
+  detector->attach_simulator(*backend);
+  const ParamSet world = params_from_overrides(
+      backend->world_parameters(), sets({"field.rows=" + std::to_string(state.range(0))}), "world");
+  backend->start(*robot, world, 1);
+  Detections detections;
+  double step_s = 0.0, view_s = 0.0, seen = 0.0;
+  long ticks = 0;
+  for (auto _ : state) {
+    if (backend->now_s() > 30.0) {  // 15 m along row 0: start over (outside the timing)
+      state.PauseTiming();
+      backend->start(*robot, world, 1);
+      state.ResumeTiming();
+    }
+    auto t0 = Clock::now();
+    backend->command(VelocityCommand{0.5, 0.0});
+    if (!backend->step(0.05)) state.SkipWithError(backend->why().c_str());
+    step_s += since(t0);
+    t0 = Clock::now();
+    ImageView front;
+    if (!backend->grab(CameraId::kFront, front)) state.SkipWithError("no frame");
+    detector->detect(front, DetectOptions{}, detections);
+    view_s += since(t0);
+    seen += static_cast<double>(detections.plants.size());
+    ++ticks;
+  }
+  const double per_tick = 1.0 / static_cast<double>(std::max(1L, ticks));
+  state.counters["step_ms"] = 1e3 * step_s * per_tick;
+  state.counters["view_ms"] = 1e3 * view_s * per_tick;
+  state.counters["plants_seen"] = seen * per_tick;
+  state.counters["plants"] = static_cast<double>(backend->ground_truth()->plants.size());
+  state.counters["realtime_factor"] =
+      benchmark::Counter(0.05 * static_cast<double>(ticks), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderFreeTick)
+    ->Arg(4)
+    ->Arg(32)
+    ->Arg(200)
+    ->ArgName("rows")
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 void BM_TickStages(benchmark::State& state) {
   PluginHost host(std::vector<std::string>{CROPNAV_PLUGIN_DIR});
