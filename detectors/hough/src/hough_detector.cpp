@@ -59,6 +59,20 @@ struct HoughParams {
   bool fill_rows = true;            // lattice: report the model's rows between supported ones
   int lattice_starts = 8;           // pencils (coarse local maxima) tried as lattice starts
   std::string row_points = "runs";  // refit on mask runs or on plant centres
+  bool profile_fit = true;          // lattice: refit on the index profile over the whole height
+  int profile_iterations = 4;       // profile points re-read from the refitted model this often
+  double profile_min_spacing_px = 3.0;  // profile: image rows with a smaller spacing give none
+  int profile_margin = 8;               // profile: index codes from (threshold - margin) count ...
+  int profile_span = 32;                // ... up to (threshold - margin + span)
+  bool profile_cubic = true;            // profile fit: the S (cubic) term of c(v) too
+  double profile_bend_prior = 0.0;      // profile fit: prior weight holding the bend (and S) at 0
+  double profile_to_frac = 1.0;         // profile points from the top down to this height fraction
+  double profile_weight = 3.0;          // a profile point's weight, of a clean run's (runs join)
+  bool profile_runs = true;             // profile fit: the mask runs below lattice_top_frac too
+  bool profile_d_quad = true;           // profile fit: the spacing's curvature d2 too
+  double profile_row_mean = 1.0;        // profile: levels raised by this share of the row's mean
+  int profile_fit_iterations = 3;       // profile: reweighted least-squares steps per round
+  double profile_spacing_prior = 0.05;  // profile: prior weight holding the spacing terms
 
   template <class V>
   void visit(V& v) {
@@ -102,6 +116,37 @@ struct HoughParams {
             "to give points, a gap)");
     v.field("row_points", row_points, {"plants", "runs"},
             "points of the refit: plant centres, or mask run centres");
+    v.field("profile_fit", profile_fit,
+            "lattice: refit the model on the vegetation-index profile of every image row (the "
+            "circular centroid of each row over one spacing), up to the horizon");
+    v.field("profile_iterations", profile_iterations, Unit{""}, Range{1, 10},
+            "profile fit: rounds of reading points from the model and refitting");
+    v.field("profile_min_spacing_px", profile_min_spacing_px, Unit{"px"}, Range{2.0, 100.0},
+            "profile fit: image rows where the spacing is below this give no points");
+    v.field("profile_margin", profile_margin, Unit{"code"}, Range{-64, 128},
+            "profile fit: the index counts from this many codes (ExG/2) below the threshold");
+    v.field("profile_span", profile_span, Unit{"code"}, Range{1, 255},
+            "profile fit: index codes above the lower level are clipped at this many");
+    v.field("profile_cubic", profile_cubic,
+            "profile fit: fit the common S (cubic) term of the rows too");
+    v.field("profile_bend_prior", profile_bend_prior, Unit{""}, Range{0.0, 1e6},
+            "profile fit: prior weight (of the data's) holding the bend and S at 0");
+    v.field("profile_to_frac", profile_to_frac, Unit{""}, Range{0.0, 1.0},
+            "profile fit: profile points from the top of the frame down to this fraction of "
+            "the height");
+    v.field("profile_weight", profile_weight, Unit{""}, Range{0.0, 100.0},
+            "profile fit: weight of a profile point, of a run as long as its row's mass");
+    v.field("profile_d_quad", profile_d_quad,
+            "profile fit: a quadratic term in the row spacing d(v) too (the field is not flat)");
+    v.field("profile_row_mean", profile_row_mean, Unit{""}, Range{0.0, 2.0},
+            "profile fit: per image row, the index levels rise by this share of the row's "
+            "mean above the lower level (merged rows near the horizon)");
+    v.field("profile_fit_iterations", profile_fit_iterations, Unit{""}, Range{1, 20},
+            "profile fit: reweighted least-squares steps per round");
+    v.field("profile_spacing_prior", profile_spacing_prior, Unit{""}, Range{0.0, 1e6},
+            "profile fit: prior weight (of the data's) holding the spacing at the round's start");
+    v.field("profile_runs", profile_runs,
+            "profile fit: fit the mask runs below lattice_top_frac together with the profile");
   }
 };
 
@@ -507,6 +552,7 @@ class HoughDetector final : public Detector {
     fit_options.s_bend = p_.row_shape == "s_bend";
     fit_options.iterations = 2;
     fit_lattice(lattice_points_, model, fit_options);  // keeps the start's model if it fails
+    if (p_.profile_fit) refit_on_profile(model, height);
     lattice_points(model, height, 1, lattice_points_);
     row_of_.assign(lattice_points_.size(), INT_MIN);
     for (std::size_t i = 0; i < lattice_points_.size(); ++i) {
@@ -564,6 +610,47 @@ class HoughDetector final : public Detector {
     if (rows.empty()) return false;
     publish_rows(rows, v_bottom, width, height, out);
     return true;
+  }
+
+  // Refits the model on the vegetation-index profile (lattice.hpp, profile_points) over every
+  // image row where the spacing is a few pixels or more: the runs merge near the horizon, the
+  // index's modulation at the row frequency does not. Keeps the model when a fit fails.
+  void refit_on_profile(Lattice& model, int height) {
+    const cv::Mat& index = scratch_.exg8;
+    if (index.empty() || index.type() != CV_8UC1) return;
+    ProfileOptions po;
+    po.min_spacing_px = p_.profile_min_spacing_px;
+    po.row_step = std::max(1, index.rows / 240);
+    po.col_step = std::max(1, index.cols / 320);
+    const int threshold_code = static_cast<int>(std::lround(veg_result_.threshold / 2.0 + 128.0));
+    po.level_lo = threshold_code - p_.profile_margin;
+    po.level_hi = po.level_lo + p_.profile_span;
+    LatticeFitOptions fo;
+    fo.inlier_frac = p_.tooth_frac;
+    fo.bend_prior = p_.profile_bend_prior;
+    fo.s_bend = p_.profile_cubic;
+    fo.d_quad = p_.profile_d_quad;
+    po.row_mean_frac = p_.profile_row_mean;
+    fo.iterations = 3;
+    const double v_to = p_.profile_to_frac * height;
+    for (int it = 0; it < p_.profile_iterations; ++it) {
+      profile_points(index.ptr<std::uint8_t>(0), index.cols, index.rows, index.step[0],
+                     veg_result_.scale, model, po, profile_points_);
+      // In frame pixels of clean row mass, as a run's weight is its length.
+      std::size_t kept = 0;
+      for (const LatticePoint& q : profile_points_)
+        if (q.v_px <= v_to)
+          profile_points_[kept++] = {
+              q.u_px, q.v_px, q.weight * p_.profile_weight * model.d_at(q.v_px) * po.row_step};
+      profile_points_.resize(kept);
+      if (p_.profile_runs) {
+        lattice_points(model, height, 1, run_points_);
+        profile_points_.insert(profile_points_.end(), run_points_.begin(), run_points_.end());
+      }
+      Lattice next = model;
+      if (!fit_lattice(profile_points_, next, fo)) break;
+      model = next;
+    }
   }
 
   // Points of one row from the mask's horizontal runs: the centre of every run no wider than
@@ -764,6 +851,7 @@ class HoughDetector final : public Detector {
   std::vector<Vote> votes_;
   std::vector<LatticePoint> lattice_points_;
   std::vector<LatticePoint> score_points_;
+  std::vector<LatticePoint> profile_points_, run_points_;
   std::vector<double> grid_, sparse_;
   std::vector<int> touched_;
   int veg_width_ = 0;

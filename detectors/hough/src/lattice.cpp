@@ -10,7 +10,7 @@ namespace cropnav::hough {
 
 namespace {
 
-constexpr int kN = 6;  // c0, c1, d0, d1, c2, c3
+constexpr int kN = 7;  // c0, c1, d0, d1, c2, c3, d2
 using Vec = std::array<double, kN>;
 using Mat = std::array<Vec, kN>;
 
@@ -74,9 +74,17 @@ bool fit_lattice(const std::vector<LatticePoint>& points, Lattice& model,
       // Residuals in spacings: u / d against the features / d.
       const double w = p.weight * bw / (d * d);
       const double t = m.t(p.v_px);
-      const double target_px = p.u_px - (options.s_bend ? 0.0 : m.c3 * t * t * t);
-      // Without the S term its feature is 0 (c3 keeps its start value, see below).
-      const Vec f{1.0, t, static_cast<double>(k), k * t, t * t, options.s_bend ? t * t * t : 0.0};
+      const double target_px = p.u_px - (options.s_bend ? 0.0 : m.c3 * t * t * t) -
+                               (options.d_quad ? 0.0 : k * m.d2 * t * t);
+      // Without the S term (the spacing curvature) its feature is 0 (c3, d2 keep their start
+      // values, see below).
+      const Vec f{1.0,
+                  t,
+                  static_cast<double>(k),
+                  k * t,
+                  t * t,
+                  options.s_bend ? t * t * t : 0.0,
+                  options.d_quad ? k * t * t : 0.0};
       for (int i = 0; i < kN; ++i) {
         for (int j = 0; j < kN; ++j) ata[i][j] += w * f[i] * f[j];
         atb[i] += w * f[i] * target_px;
@@ -100,6 +108,13 @@ bool fit_lattice(const std::vector<LatticePoint>& points, Lattice& model,
       ata[5][5] = 1.0;
       atb[5] = 0.0;
     }
+    if (options.d_quad) {
+      ata[6][6] += lambda;
+      atb[6] += lambda * m.d2;
+    } else {
+      ata[6][6] = 1.0;
+      atb[6] = 0.0;
+    }
     Vec x{};
     if (!solve(ata, atb, x)) return false;
     Lattice next = m;
@@ -109,6 +124,7 @@ bool fit_lattice(const std::vector<LatticePoint>& points, Lattice& model,
     next.d1 = x[3];
     next.c2 = x[4];
     if (options.s_bend) next.c3 = x[5];
+    if (options.d_quad) next.d2 = x[6];
     if (!(next.d0 > options.min_spacing_px)) return false;
     m = next;
   }
@@ -124,6 +140,76 @@ bool fit_lattice(const std::vector<LatticePoint>& points, Lattice& model,
   }
   model = m;
   return true;
+}
+
+void profile_points(const std::uint8_t* image, int cols, int rows, std::size_t stride, double scale,
+                    const Lattice& model, const ProfileOptions& options,
+                    std::vector<LatticePoint>& points) {
+  points.clear();
+  if (image == nullptr || cols < 4 || rows < 1 || !(scale > 0.0)) return;
+  // Phase lookup: cos and sin of 2 pi f for f in [-0.5, 0.5) in kPhases steps.
+  constexpr int kPhases = 64;
+  static const auto table = [] {
+    std::array<std::array<double, 2>, kPhases + 1> t{};
+    for (int i = 0; i <= kPhases; ++i) {
+      const double a = 2.0 * M_PI * (static_cast<double>(i) / kPhases - 0.5);
+      t[static_cast<std::size_t>(i)] = {std::cos(a), std::sin(a)};
+    }
+    return t;
+  }();
+  const int span = std::max(1, options.level_hi - options.level_lo);
+  std::vector<double> mass, re, im;
+  const int col_step = std::max(1, options.col_step);
+  for (int y = 0; y < rows; y += std::max(1, options.row_step)) {
+    const double v = (y + 0.5) * scale - 0.5;
+    if (v < options.v_min_px) continue;
+    const double d = model.d_at(v) / scale;  // image px
+    if (!(d >= options.min_spacing_px)) continue;
+    const double c = (model.c_at(v) + 0.5) / scale - 0.5;
+    // Rows whose whole window [u_k - d/2, u_k + d/2] is inside the image.
+    const int k_lo = static_cast<int>(std::ceil((0.5 * d - c) / d));
+    const int k_hi = static_cast<int>(std::floor((cols - 1 - 0.5 * d - c) / d));
+    if (k_hi < k_lo || k_hi - k_lo > 4096) continue;
+    const std::size_t n = static_cast<std::size_t>(k_hi - k_lo + 1);
+    mass.assign(n, 0.0);
+    re.assign(n, 0.0);
+    im.assign(n, 0.0);
+    const std::uint8_t* row = image + static_cast<std::size_t>(y) * stride;
+    const int x0 = std::max(0, static_cast<int>(std::floor(c + (k_lo - 0.5) * d)));
+    const int x1 = std::min(cols - 1, static_cast<int>(std::ceil(c + (k_hi + 0.5) * d)));
+    const double inv_d = 1.0 / d;
+    int lo = options.level_lo;
+    if (options.row_mean_frac > 0.0) {
+      long sum = 0;
+      int count = 0;
+      for (int x = x0; x <= x1; x += col_step, ++count) sum += row[x];
+      const double mean = static_cast<double>(sum) / std::max(1, count);
+      lo += static_cast<int>(std::lround(options.row_mean_frac * std::max(0.0, mean - lo)));
+    }
+    for (int x = x0; x <= x1; x += col_step) {
+      const int g = std::min(static_cast<int>(row[x]) - lo, span);
+      if (g <= 0) continue;
+      const double f = (x - c) * inv_d;
+      const double kf = std::floor(f + 0.5);
+      const int k = static_cast<int>(kf);
+      if (k < k_lo || k > k_hi) continue;
+      const int phase = std::clamp(static_cast<int>((f - kf + 0.5) * kPhases + 0.5), 0, kPhases);
+      const std::size_t i = static_cast<std::size_t>(k - k_lo);
+      mass[i] += g;
+      re[i] += g * table[static_cast<std::size_t>(phase)][0];
+      im[i] += g * table[static_cast<std::size_t>(phase)][1];
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(mass[i] > 0.0)) continue;
+      const double r = std::hypot(re[i], im[i]);
+      if (r < options.min_concentration * mass[i]) continue;
+      // The window's phase 0 is its centre u_k (f - k = 0 maps to the angle 0 above: the
+      // table's angle is 2 pi (f - k)).
+      const double offset = std::atan2(im[i], re[i]) / (2.0 * M_PI);
+      const double u_img = c + (k_lo + static_cast<int>(i) + offset) * d;
+      points.push_back({(u_img + 0.5) * scale - 0.5, v, r / (d * span)});
+    }
+  }
 }
 
 }  // namespace cropnav::hough

@@ -109,3 +109,86 @@ TEST_CASE("lattice fit refuses too few points", "[lattice]") {
   CHECK_FALSE(fit_lattice({{330.0, 479.0, 1.0}, {331.0, 400.0, 1.0}}, m));
   CHECK(m.c0 == before.c0);
 }
+
+namespace {
+
+// An 8-bit vegetation index of a field whose rows follow `m` (frame = image, scale 1): a raised
+// cosine of the row phase, on top of `floor_code` (> level_lo: the rows never separate, as
+// merged canopy near the horizon).
+std::vector<std::uint8_t> index_image(const Lattice& m, int cols, int rows, int floor_code) {
+  std::vector<std::uint8_t> img(static_cast<std::size_t>(cols) * rows);
+  for (int v = 0; v < rows; ++v)
+    for (int u = 0; u < cols; ++u) {
+      const double f = (u - m.c_at(v)) / m.d_at(v);
+      const double a = 0.5 + 0.5 * std::cos(2.0 * M_PI * (f - std::floor(f + 0.5)));
+      img[static_cast<std::size_t>(v) * cols + u] =
+          static_cast<std::uint8_t>(std::lround(floor_code + 30.0 * a * a));
+    }
+  return img;
+}
+
+Lattice curved_truth() {
+  Lattice m;
+  m.v_bottom_px = 239.0;
+  m.c0 = 165.0;
+  m.c1 = -10.0;
+  m.c2 = 30.0;  // bends right and back: an S
+  m.c3 = -25.0;
+  m.d0 = 70.0;  // 70 px at the bottom, 8 px at the top
+  m.d1 = -62.0;
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("profile points find merged rows up to the horizon", "[lattice][profile]") {
+  const Lattice t = curved_truth();
+  const std::vector<std::uint8_t> img = index_image(t, 320, 240, 140);
+  // Read from a start 0.15 spacing off: over one full spacing the centroid is of the image,
+  // wherever the window sits.
+  Lattice start = t;
+  start.c0 += 0.15 * t.d0;
+  cropnav::hough::ProfileOptions po;
+  po.level_lo = 128;
+  po.level_hi = 200;
+  std::vector<LatticePoint> pts;
+  cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, start, po, pts);
+  REQUIRE(pts.size() > 500);
+  double worst = 0.0, v_min = 1e9;
+  for (const LatticePoint& p : pts) {
+    double r = 0.0;
+    t.nearest(p.u_px, p.v_px, r);
+    worst = std::max(worst, std::abs(r));
+    v_min = std::min(v_min, p.v_px);
+  }
+  CHECK(worst < 0.05);  // spacings (8-bit codes, 8 px spacing at the top)
+  CHECK(v_min < 5.0);   // up to the top, where the spacing is 8 px
+
+  // Refitted from the straight, shifted start: the S is recovered over the whole height.
+  start.c2 = start.c3 = 0.0;
+  cropnav::hough::LatticeFitOptions fo;
+  fo.s_bend = true;
+  Lattice m = start;
+  for (int it = 0; it < 3; ++it) {
+    cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, m, po, pts);
+    REQUIRE(fit_lattice(pts, m, fo));
+  }
+  for (int k = -1; k <= 1; ++k)
+    for (double v = 239.0; v >= 0.0; v -= 20.0)
+      CHECK(std::abs(m.u(k, v) - t.u(k, v)) < 0.05 * t.d_at(v));
+}
+
+TEST_CASE("profile points: nothing from an image without rows or rows too fine",
+          "[lattice][profile]") {
+  const std::vector<std::uint8_t> flat(320 * 240, 150);
+  std::vector<LatticePoint> pts;
+  cropnav::hough::ProfileOptions po;
+  cropnav::hough::profile_points(flat.data(), 320, 240, 320, 1.0, curved_truth(), po, pts);
+  CHECK(pts.empty());  // uniform index: no concentration
+  Lattice fine = curved_truth();
+  fine.d0 = 2.5;
+  fine.d1 = 0.0;
+  const std::vector<std::uint8_t> img = index_image(fine, 320, 240, 120);
+  cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, fine, po, pts);
+  CHECK(pts.empty());  // spacing below min_spacing_px
+}

@@ -12,8 +12,17 @@
 // updates the four numbers; points further than inlier_frac of the spacing from every row
 // (weeds between the rows) are ignored. The spacing terms are held near the start by a weak
 // prior, so a single visible row does not leave them undetermined. Deterministic; never throws.
+//
+// profile_points reads the rows off a vegetation-index image instead (every image row up to
+// where the model's spacing is a few pixels): per image row and per row k of the model, the
+// circular centroid of the index over one spacing around u_k(v) (the phase of the first
+// Fourier coefficient at the model's row frequency). Unlike mask runs, it still locates rows
+// whose vegetation has merged into one band near the horizon, as long as the index is
+// modulated with the row spacing there.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace cropnav::hough {
@@ -21,12 +30,16 @@ namespace cropnav::hough {
 struct Lattice {
   double v_bottom_px = 0.0;  // image row where t = 0
   double c0 = 0.0, c1 = 0.0, d0 = 1.0, d1 = 0.0, c2 = 0.0, c3 = 0.0;
+  double d2 = 0.0;  // spacing curvature (ground not flat, lens distortion); 0 for a flat field
   double t(double v_px) const { return (v_bottom_px - v_px) / v_bottom_px; }
   double c_at(double v_px) const {
     const double tv = t(v_px);
     return c0 + (c1 + (c2 + c3 * tv) * tv) * tv;
   }
-  double d_at(double v_px) const { return d0 + d1 * t(v_px); }
+  double d_at(double v_px) const {
+    const double tv = t(v_px);
+    return d0 + (d1 + d2 * tv) * tv;
+  }
   double u(int k, double v_px) const { return c_at(v_px) + k * d_at(v_px); }
   /// Nearest row index at (u, v), and the signed residual in spacings (|r| <= 0.5).
   int nearest(double u_px, double v_px, double& residual) const;
@@ -45,7 +58,30 @@ struct LatticeFitOptions {
   double min_spacing_px = 2.0;  // d(v) must stay above this where points are
   double bend_prior = 0.0;      // of the total weight, pulling c2 (and c3) to 0 (large: straight)
   bool s_bend = false;          // fit c3 too (else c3 stays at its start value)
+  bool d_quad = false;          // fit d2 too (else d2 stays at its start value)
 };
+
+struct ProfileOptions {
+  double min_spacing_px = 3.0;  // image rows where the spacing (image px) is below this: none
+  int row_step = 1;             // every row_step-th image row
+  int col_step = 1;             // every col_step-th pixel of a row
+  double v_min_px = 0.0;        // frame rows above this are not read
+  int level_lo = 128;           // index codes at or below level_lo count 0 ...
+  int level_hi = 160;           // ... and from level_hi up count level_hi - level_lo
+  // Per image row, the levels move up by the row's mean code above level_lo (0: fixed): rows
+  // merged into one green band near the horizon still vary about their own mean.
+  double row_mean_frac = 0.0;
+  double min_concentration = 0.2;  // a row's resultant over its mass below this: no point
+};
+
+/// Points of every row k of `model` from an 8-bit vegetation-index image (rows x cols, stride
+/// bytes a row; scale: frame pixels per image pixel, the model is in frame pixels): one point
+/// per image row and row k whose spacing window lies inside the image, at the circular
+/// centroid of the clipped index over that window, weighted by its resultant length divided
+/// by the spacing (a row of the same look counts the same at every height, in spacings).
+void profile_points(const std::uint8_t* image, int cols, int rows, std::size_t stride, double scale,
+                    const Lattice& model, const ProfileOptions& options,
+                    std::vector<LatticePoint>& points);
 
 /// Refines `model` in place on `points`. False (model unchanged) when fewer than 3 points are
 /// usable or the refined model is degenerate (spacing below min_spacing_px at a point).
