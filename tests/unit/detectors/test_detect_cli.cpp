@@ -211,7 +211,7 @@ TEST_CASE("cropnav eval-rows on the 120 CRBD images", "[cli][eval][crbd]") {
     double min_success_pct, max_mean_error, min_f1, min_crda;
   };
   for (const Floor& f :
-       {Floor{"exg", 90.0, 0.07, 0.84, 0.54}, Floor{"hough", 92.0, 0.075, 0.87, 0.63}}) {
+       {Floor{"exg", 90.0, 0.07, 0.84, 0.54}, Floor{"hough", 92.0, 0.07, 0.87, 0.71}}) {
     const fs::path dir = fresh_dir(std::string("eval_crbd_") + f.detector);
     const Result r = run_cropnav(std::string("eval-rows --detector ") + f.detector + " --crbd " +
                                      q(crbd_dir()) + " --out " + q(dir / "out"),
