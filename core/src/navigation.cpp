@@ -219,7 +219,11 @@ bool Navigation::window_feature(CameraId camera, NavigationOutput& out) const {
 
 void Navigation::on_command(const VelocityCommand& command, double dt_s) {
   dead_reckoning_ = true;
-  if (std::isfinite(command.v_mps)) speed_now_mps_ = std::abs(command.v_mps);
+  if (std::isfinite(command.v_mps)) {
+    speed_now_mps_ = std::abs(command.v_mps);
+    v_now_mps_ = command.v_mps;
+  }
+  if (std::isfinite(command.omega_radps)) omega_now_radps_ = command.omega_radps;
   if (std::isfinite(command.v_mps) && dt_s > 0.0)
     distance_without_row_m_ += std::abs(command.v_mps) * dt_s;
   const double ds = command.v_mps * dt_s, dyaw = command.omega_radps * dt_s;
@@ -246,6 +250,26 @@ void Navigation::on_command(const VelocityCommand& command, double dt_s) {
   window_.slope = std::clamp((by - ay) / (bx - ax), -1.0, 1.0);
   window_.offset_m = ay - window_.slope * ax;
   anchor_x_m_ = ax;
+}
+
+void Navigation::s_curve_steering(bool fitted, NavigationOutput& out) {
+  GroundWindow line = window_;
+  if (state_ == NavState::kExitRow) {
+    // The sideways move on the way out starts just before the last plant: the robot's centre
+    // passes it within a few centimetres, and the rest of the row is behind.
+    if (row_end_known_ && distance_past_row_end_m() >= -config_.exit_shift_lead_m)
+      exit_shift_started_ = true;
+    if (!exit_shift_started_) return;
+    line.offset_m += config_.next_row_side * config_.exit_shift_share * row_spacing_for_shift_m() *
+                     std::sqrt(1.0 + line.slope * line.slope);
+  } else if (state_ != NavState::kEnterRow || fitted || rows_followed_ == 0) {
+    return;  // following, or the next row's crops in view: the controller servos on them
+  }
+  out.servo = false;
+  // Still rolling the old way after the shift: hold the heading until the reversal (steering
+  // for the new direction now would move the robot away from the line).
+  const bool braking = v_now_mps_ * direction_ < 0.0;
+  out.omega_radps = braking ? 0.0 : headland_omega(line, direction_, speed_now_mps_);
 }
 
 bool Navigation::nearest_row_beside(const Selection& sel, double max_side_m, double& side_m) const {
@@ -322,30 +346,75 @@ double Navigation::speed_mps(const Selection& sel) const {
   return ahead_m < direction_ * far_x - kRowEndInViewFraction * view_m ? slow : cruise;
 }
 
-void Navigation::leave_row(double stamp_s, const DetectionSource& detect, const Detections& primary,
-                           Selection& sel, NavigationOutput& out, const std::string& why) {
-  // The camera we left decides: it sees the row again after a gap, or nothing (the row end).
+double Navigation::headland_omega(const GroundWindow& line, double direction,
+                                  double speed_mps) const {
+  const double norm = std::sqrt(1.0 + line.slope * line.slope);
+  // Robot from the line (+ on the line's left) and its axis against the line's direction,
+  // predicted turn_lag_s ahead with the last command: the yaw rate only ramps at the robot's
+  // yaw acceleration and the body follows late, so turning back when the heading is right
+  // now overshot it by ~0.15 rad in the simulator.
+  const double lag_s = config_.turn_lag_s;
+  const double psi_now_rad = -std::atan(line.slope);
+  const double e_m = -line.offset_m / norm +
+                     v_now_mps_ * lag_s * std::sin(psi_now_rad + 0.5 * omega_now_radps_ * lag_s);
+  const double psi_rad = psi_now_rad + omega_now_radps_ * lag_s;
+  // Switching curve of a curvature-limited S: at distance |e| the heading from which one arc of
+  // radius R ends aligned on the line satisfies 1 - cos ψ = |e|/R. Farther out the robot turns
+  // at the curvature limit until it meets this heading, then rides the arc in.
+  const double radius_m = 1.0 / config_.headland_curvature_per_m;
+  const auto heading_for = [radius_m](double d_m) {
+    return std::acos(1.0 - std::min(d_m, radius_m) / radius_m);
+  };
+  // Near the line the curve's slope is infinite: linear there, so dead-reckoning noise does not
+  // flip the heading from side to side.
+  constexpr double kLinearM = 0.02, kMaxHeadingRad = 1.0;
+  const double abs_e = std::abs(e_m);
+  const double phi =
+      std::min(kMaxHeadingRad,
+               abs_e < kLinearM ? heading_for(kLinearM) * abs_e / kLinearM : heading_for(abs_e));
+  // ė = v·sin ψ: towards the line is the heading's sign against e's, flipped when reversing.
+  const double psi_target_rad = -direction * (e_m >= 0.0 ? 1.0 : -1.0) * phi;
+  // Heading error to curvature over a short distance; the limit is the robot's (the limiter
+  // applies max_curvature_per_m anyway).
+  constexpr double kHeadingLengthM = 0.05;
+  const double kappa_max = config_.max_curvature_per_m > 0.0
+                               ? config_.max_curvature_per_m
+                               : 2.0 * config_.headland_curvature_per_m;
+  const double kappa =
+      std::clamp((psi_target_rad - psi_rad) / kHeadingLengthM, -kappa_max, kappa_max);
+  return kappa * speed_mps;
+}
+
+bool Navigation::resume_after_gap(double stamp_s, const DetectionSource& detect, Selection& sel,
+                                  NavigationOutput& out) {
   const CameraId secondary = other(camera_);
   Detections second;
   Selection sel2;
   const bool seen = detect(secondary, second);
   if (seen) sel2 = select(secondary, second);
-  if (seen && static_cast<int>(sel2.inside.size()) >= std::max(1, config_.min_crops_for_fit)) {
-    camera_ = secondary;
-    transition(
-        stamp_s, NavState::kFollowRow,
-        "row seen again by the " + std::string(to_string(camera_)) + " camera: it was a gap");
-    --rows_followed_;
-    sel = std::move(sel2);
-    empty_frames_ = 0;
-    out.reset_controller = true;
-    return;
-  }
+  if (!seen || static_cast<int>(sel2.inside.size()) < std::max(1, config_.min_crops_for_fit))
+    return false;
+  camera_ = secondary;
+  transition(stamp_s, NavState::kFollowRow,
+             "row seen again by the " + std::string(to_string(camera_)) + " camera: it was a gap");
+  --rows_followed_;
+  exit_shift_started_ = false;
+  sel = std::move(sel2);
+  empty_frames_ = 0;
+  out.reset_controller = true;
+  return true;
+}
+
+void Navigation::leave_row(double stamp_s, const DetectionSource& detect, const Detections& primary,
+                           Selection& sel, NavigationOutput& out, const std::string& why) {
+  // The camera we left decides: it sees the row again after a gap, or nothing (the row end).
+  if (resume_after_gap(stamp_s, detect, sel, out)) return;
   // Out of the row: shift the window one row over and drive the other way.
   const double spacing = row_spacing_for_shift_m();
   // Straighten the window where the row was last seen, then shift it sideways.
-  if (config_.exit_turn_rad > 0.0) {
-    // The robot is turned against the row on purpose: keep the row's direction, and move the
+  if (config_.exit_turn_rad > 0.0 || exit_shift_started_) {
+    // The robot is turned against the row on purpose (three-point turn, or the S of the
+    // s_curve headland under way): keep the row's direction, and move the
     // line sideways by the spacing measured across the row.
     window_.offset_m +=
         config_.next_row_side * spacing * std::sqrt(1.0 + window_.slope * window_.slope);
@@ -354,6 +423,7 @@ void Navigation::leave_row(double stamp_s, const DetectionSource& detect, const 
     window_.slope = 0.0;
   }
   direction_ = -direction_;
+  exit_shift_started_ = false;
   blind_distance_m_ = 0.0;
   enter_frames_ = 0;
   empty_frames_ = 0;
@@ -414,6 +484,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
         transition(stamp_s, NavState::kFollowRow, what.str());
         follow_distance_m_ = 0.0;
         row_end_known_ = false;
+        exit_shift_started_ = false;
         distance_without_row_m_ = 0.0;
         spacing_sum_m_ = 0.0;
         spacing_frames_ = 0;
@@ -446,6 +517,11 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
           leave_row(stamp_s, detect, primary, sel, out, why.str());
           break;
         }
+        // s_curve: the robot leaves the row's line from just before its last plant, so a gap
+        // must be told from the row end then, not at the halt: the camera we left is asked on
+        // every frame of the move (a 0.9 m gap was taken for the end and the robot came back
+        // to the row 0.25 m off it).
+        if (exit_shift_started_ && resume_after_gap(stamp_s, detect, sel, out)) break;
       }
       if (empty_frames_ < switch_frames) break;
       if (state_ == NavState::kExitRow) {
@@ -536,6 +612,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
                                   : 0.0;
     out.omega_radps = config_.heading_gain_per_s * (std::atan(window_.slope) + target_rad);
   }
+  if (config_.s_curve_headland && dead_reckoning_) s_curve_steering(fitted, out);
   if (config_.estimate_row_spacing && state_ == NavState::kFollowRow) observe_neighbours(sel);
   return out;
 }

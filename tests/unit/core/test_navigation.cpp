@@ -439,3 +439,30 @@ TEST_CASE("navigation: the shift comes at the planned halt past the last plant",
   // Shift at 1.0 - 0.6 = 0.4 m past the last plant (one tick of 5 cm resolution).
   CHECK(shift_past_m == Approx(0.4).margin(0.06));
 }
+
+TEST_CASE("navigation: the s_curve headland finishes the sideways move before the next row",
+          "[navigation][speed]") {
+  // Halting 0.9 m past the row end, the whole 0.5 m sideways move after the reversal (the
+  // paper's path, curvature-limited) was unfinished when the robot reached the next row: it
+  // followed its first decimetres off-centre and missed crops. The s_curve path makes half of
+  // the move on the way out, so the same halt enters every row on its line.
+  auto run = [](const std::string& path) {
+    return kinematic_run(4, 4.0, 0.5, [&](KinematicWorldEdit& e) {
+      e.scenario.navigation.set("headland_path", path);
+      e.scenario.navigation.set("exit_overshoot_m", 0.9);
+    });
+  };
+  const RunResult reverse = run("reverse");
+  const RunResult s_curve = run("s_curve");
+  INFO("reverse:\n" << event_log(reverse) << "\ns_curve:\n" << event_log(s_curve));
+  int missed_reverse = 0;
+  for (const auto& row : reverse.metrics.rows) missed_reverse += row.missed;
+  CHECK(missed_reverse > 0);
+  const RunMetrics& m = s_curve.metrics;
+  CHECK(m.completed);
+  CHECK(m.rows_visited == 4);
+  for (const auto& row : m.rows) CHECK(row.missed == 0);
+  CHECK(m.mean_dist_cm < 1.0);
+  CHECK(m.maneuvers_m.size() == 3);
+  CHECK(m.maneuver_space_m < 0.8);
+}

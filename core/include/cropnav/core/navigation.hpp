@@ -56,7 +56,7 @@ struct NavigationConfig {
   // when the robot, braking at braking_decel_mps2 after frame_latency_s, will come to a halt
   // exit_overshoot_m past it. Waiting for the other camera's window to empty instead put the
   // halt one camera view plus the braking distance past the row end (2 m at 1 m/s).
-  double exit_overshoot_m = 1.2;
+  double exit_overshoot_m = 1.0;
   double braking_decel_mps2 = 1.0;
   double frame_latency_s = 0.1;
   // |v| while the row end is in view ahead, in exit_row, in enter_row and the first 1.5 m of a
@@ -66,6 +66,17 @@ struct NavigationConfig {
   // that backing out after the shift already moves sideways onto it (a three-point turn):
   // without it the whole sideways move waited for the reversal and took ~1.2 m of headland.
   double exit_turn_rad = 0.0;
+  // Headland path: `s_curve` makes exit_shift_share of the sideways move on the way out (a
+  // curvature-limited S onto a line beside the row, from exit_shift_lead_m before its last
+  // plant), the rest after the reversal, both steered geometrically on the dead-reckoned line;
+  // `reverse` (the paper's) waits for the reversal and servos on the window line. Doing the
+  // whole 0.5 m after the reversal at 1.5/m needs ~1 m of travel: the robot reached the next
+  // row with the move unfinished whenever the halt came less than ~1.2 m past the row end.
+  bool s_curve_headland = true;
+  double exit_shift_share = 0.5;
+  double exit_shift_lead_m = 0.15;
+  double headland_curvature_per_m = 1.2;  // the S's arcs; below max_curvature_per_m for margin
+  double turn_lag_s = 0.25;               // the S steers on the pose predicted this far ahead
   // Row evidence must look like a row: the window's crops per metre of width at least this many
   // times those in the soil between the rows beside it. Noise is spread evenly; a row is not.
   // Off by default: on the default field together with the yaw-rate low-pass it lost a row
@@ -117,6 +128,18 @@ struct NavigationConfig {
     v.field("exit_turn_deg", exit_turn_rad, Unit{"deg"}, Range{0.0, 60.0},
             "exit_row past the row end: heading away from the next row before the reversal",
             kDegreesAsRadians);
+    v.choice("headland_path", s_curve_headland, {{"s_curve", true}, {"reverse", false}},
+             "s_curve: part of the sideways move on the way out, the rest after the reversal, "
+             "steered on the dead-reckoned line; reverse: all of it after the reversal");
+    v.field("exit_shift_share", exit_shift_share, Unit{}, Range{0.0, 1.0},
+            "s_curve: share of the row spacing moved sideways before the reversal");
+    v.field("exit_shift_lead_m", exit_shift_lead_m, Unit{"m"}, Range{0.0, 1.0},
+            "s_curve: the sideways move starts this far before the row's last plant");
+    v.field("headland_curvature_per_m", headland_curvature_per_m, Unit{"1/m"}, Range{0.1, 10.0},
+            "s_curve: curvature of the planned arcs (keep it below max_curvature_per_m)");
+    v.field("turn_lag_s", turn_lag_s, Unit{"s"}, Range{0.0, 2.0},
+            "s_curve: the headland steering works on the pose predicted this far ahead with the "
+            "last command (yaw-rate ramp and the body's response)");
     v.field("row_contrast_min", row_contrast_min, Unit{}, Range{0.0, 100.0},
             "window crop density over the density between the rows needed to count as a row "
             "(0: any crop counts)");
@@ -256,6 +279,15 @@ class Navigation {
   double speed_mps(const Selection& selection) const;
   /// Travel still needed to halt from the current speed (latency plus braking).
   double stopping_distance_m() const;
+  /// s_curve headland: yaw rate that brings the robot onto `line` (in R) along a
+  /// curvature-limited S, for travel in direction `direction` at speed `speed_mps`.
+  double headland_omega(const GroundWindow& line, double direction, double speed_mps) const;
+  /// s_curve headland: geometric steering past the row end (onto the line beside it) and in
+  /// enter_row before the next row's crops are fitted (onto the window line).
+  void s_curve_steering(bool fitted, NavigationOutput& out);
+  /// The camera we left sees the row again: back to follow_row with it (it was a gap).
+  bool resume_after_gap(double stamp_s, const DetectionSource& detect, Selection& sel,
+                        NavigationOutput& out);
   /// The exit_row decision: shift to the next row, or resume following after a gap.
   void leave_row(double stamp_s, const DetectionSource& detect, const Detections& primary,
                  Selection& selection, NavigationOutput& out, const std::string& why);
@@ -275,9 +307,12 @@ class Navigation {
   double blind_distance_m_ = 0.0;  // along the row axis, in the direction of travel
   double row_end_x_m_ = 0.0;       // x_R of the row's last plant (dead reckoning)
   bool row_end_known_ = false;
-  double speed_now_mps_ = 0.0;      // |v| of the last command
-  bool dead_reckoning_ = false;     // on_command() was called: distances come from the commands
-  double follow_distance_m_ = 0.0;  // travelled in the current follow_row segment
+  double speed_now_mps_ = 0.0;       // |v| of the last command
+  double v_now_mps_ = 0.0;           // signed v of the last command
+  double omega_now_radps_ = 0.0;     // ω of the last command
+  bool exit_shift_started_ = false;  // s_curve: the sideways move on the way out has begun
+  bool dead_reckoning_ = false;      // on_command() was called: distances come from the commands
+  double follow_distance_m_ = 0.0;   // travelled in the current follow_row segment
   double distance_without_row_m_ = 0.0;
   int rows_followed_ = 0;
   bool finished_field_ = false;
