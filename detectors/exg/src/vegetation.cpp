@@ -188,6 +188,41 @@ void label_runs(const cv::Mat& mask, int band_px, VegetationScratch& s) {
 
 }  // namespace
 
+double estimate_exg_noise(const cv::Mat& exg8) {
+  if (exg8.empty() || exg8.type() != CV_8UC1 || exg8.rows < 3 || exg8.cols < 3) return 0.0;
+  // |response| of [1 -2 1; -2 4 -2; 1 -2 1] on 8-bit codes is at most 16 * 255.
+  constexpr int kBins = 16 * 255 + 1;
+  std::vector<std::uint32_t> hist(kBins, 0);
+  std::uint64_t count = 0;
+  for (int y = 1; y + 1 < exg8.rows; y += 2) {
+    const std::uint8_t* a = exg8.ptr<std::uint8_t>(y - 1);
+    const std::uint8_t* b = exg8.ptr<std::uint8_t>(y);
+    const std::uint8_t* c = exg8.ptr<std::uint8_t>(y + 1);
+    for (int x = 1; x + 1 < exg8.cols; ++x) {
+      const int r = (a[x - 1] + a[x + 1] + c[x - 1] + c[x + 1]) -
+                    2 * (a[x] + c[x] + b[x - 1] + b[x + 1]) + 4 * b[x];
+      ++hist[static_cast<std::size_t>(r < 0 ? -r : r)];
+      ++count;
+    }
+  }
+  // Median of |r| (interpolated within its bin, so small noise is not quantised to 0 or 1).
+  const double half = 0.5 * static_cast<double>(count);
+  double below = 0.0, median = 0.0;
+  for (int i = 0; i < kBins; ++i) {
+    const double n = hist[static_cast<std::size_t>(i)];
+    if (below + n >= half) {
+      // Bin i holds |r| = i; spread it over [i - 0.5, i + 0.5) (bin 0 over [0, 0.5)).
+      const double lo = i == 0 ? 0.0 : i - 0.5, width = i == 0 ? 0.5 : 1.0;
+      median = lo + width * (n > 0.0 ? (half - below) / n : 0.0);
+      break;
+    }
+    below += n;
+  }
+  // White noise of sigma s (codes) gives r ~ N(0, 6 s); median |r| = 0.6745 * 6 s. Codes are
+  // half ExG units.
+  return 2.0 * median / (6.0 * 0.6745);
+}
+
 cv::Mat wrap_color_view(const ImageView& frame) {
   if (frame.empty() || frame.format == PixelFormat::kGray8) return {};
   const long min_stride = 3L * frame.width;
@@ -227,11 +262,27 @@ void segment_vegetation(const cv::Mat& frame, const VegetationParams& params, Ve
   }
 
   compute_exg(*work, params.form, s.exg8);
+  result.noise_exg = estimate_exg_noise(s.exg8);
+  result.denoise_px = 0;
+  double min_threshold = params.min_threshold;
+  if (params.denoise && result.noise_exg > params.denoise_min_noise_exg) {
+    // The smallest odd box that brings white noise down to the target (sigma / size).
+    const int largest =
+        std::max(3, params.denoise_max_px % 2 ? params.denoise_max_px : params.denoise_max_px - 1);
+    int k = static_cast<int>(std::ceil(result.noise_exg / params.denoise_target_noise_exg));
+    k = std::clamp(k | 1, 3, largest);
+    cv::blur(s.exg8, s.tmp, cv::Size(k, k), cv::Point(-1, -1), cv::BORDER_REFLECT);
+    cv::swap(s.exg8, s.tmp);
+    result.denoise_px = k;
+    // Otsu on the smoothed ExG may still split the noise of a plant-free frame: keep the
+    // threshold well above what is left of it.
+    min_threshold = std::max(min_threshold, params.noise_threshold_sigmas * result.noise_exg / k);
+  }
   double code_t;
   if (params.fixed_threshold) {
     code_t = exg_to_code(*params.fixed_threshold);
   } else {
-    code_t = std::max<double>(otsu_code(s.exg8), exg_to_code(params.min_threshold));
+    code_t = std::max<double>(otsu_code(s.exg8), exg_to_code(min_threshold));
   }
   result.threshold = code_to_exg(code_t);
   cv::threshold(s.exg8, s.mask, code_t, 255, cv::THRESH_BINARY);

@@ -9,6 +9,11 @@ if(TARGET cropnav_detector_exg AND TARGET cropnav_detector_hough)
   add_dependencies(test_detector_plugins cropnav_detector_exg cropnav_detector_hough)
 endif()
 
+# The shared segmentation under sensor noise, linked directly.
+if(TARGET cropnav_vegetation)
+  cropnav_add_test(test_exg_noise SOURCES test_exg_noise.cpp LIBS cropnav_vegetation ${OpenCV_LIBS})
+endif()
+
 cropnav_add_test(test_detect_cli SOURCES test_detect_cli.cpp LIBS ${OpenCV_LIBS})
 # GCC 12 warns falsely (-Wrestrict, GCC bug 105329) on "literal" + std::string at -O3.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

@@ -24,6 +24,18 @@ struct VegetationParams {
   std::optional<double> fixed_threshold;
   // Otsu's threshold is raised to at least this, so a frame of bare soil is not split in two.
   double min_threshold = 12.0;
+  // Sensor noise: the ExG noise is estimated per frame (a robust, edge-insensitive estimate);
+  // above denoise_min_noise_exg the ExG image is box-filtered before thresholding, with the
+  // smallest odd kernel that brings the noise down to denoise_target_noise_exg (at most
+  // denoise_max_px), and the threshold is raised to noise_threshold_sigmas times the noise
+  // that remains. Without it per-pixel noise of sigma 15 levels (ExG sigma ~37) left hundreds
+  // of speck blobs per frame that the navigation followed as rows. Clean frames (noise below
+  // the floor) are segmented exactly as without it.
+  bool denoise = true;
+  double denoise_min_noise_exg = 6.0;
+  double denoise_target_noise_exg = 3.0;
+  int denoise_max_px = 15;
+  double noise_threshold_sigmas = 4.0;
   int open_px = 3;            // opening kernel (removes specks); 0 or 1 = off
   int close_px = 5;           // closing kernel (joins leaves of one plant); 0 or 1 = off
   double min_area_px = 12.0;  // blobs (and band pieces) smaller than this are dropped
@@ -45,6 +57,17 @@ struct VegetationParams {
             "fixed ExG threshold (-510..510 scale); absent: Otsu");
     v.field("min_threshold", min_threshold, Unit{"ExG"}, Range{-510.0, 510.0},
             "lower bound on Otsu's threshold (keeps bare soil from being split)");
+    v.choice("denoise", denoise, Choices<bool>{{"auto", true}, {"off", false}},
+             "auto: box-filter ExG before thresholding when the frame's noise is above "
+             "denoise_min_noise_exg; off: never");
+    v.field("denoise_min_noise_exg", denoise_min_noise_exg, Unit{"ExG"}, Range{0.0, 510.0},
+            "estimated ExG noise sigma above which the frame is denoised");
+    v.field("denoise_target_noise_exg", denoise_target_noise_exg, Unit{"ExG"}, Range{0.5, 510.0},
+            "noise sigma the box filter aims for (sets its size)");
+    v.field("denoise_max_px", denoise_max_px, Unit{"px"}, Range{3, 63},
+            "largest box filter (odd sizes; an even value acts as the odd one below)");
+    v.field("noise_threshold_sigmas", noise_threshold_sigmas, Unit{""}, Range{0.0, 20.0},
+            "when denoised, the threshold is at least this many remaining noise sigmas");
     v.field("open_px", open_px, Unit{"px"}, Range{0, 31},
             "opening kernel size (removes specks), 0 = off");
     v.field("close_px", close_px, Unit{"px"}, Range{0, 31},
@@ -88,6 +111,8 @@ struct VegetationScratch {
 struct VegetationResult {
   std::vector<PlantDetection> plants;  // frame pixel coordinates
   double threshold = 0.0;              // ExG threshold used (Otsu or fixed)
+  double noise_exg = 0.0;              // estimated ExG noise sigma of the frame
+  int denoise_px = 0;                  // box filter applied before thresholding (0: none)
   double scale = 1.0;                  // frame pixels per processed pixel
   cv::Mat mask;                        // processed-resolution mask (0/255); shares scratch
 };
@@ -99,6 +124,12 @@ void segment_vegetation(const cv::Mat& frame, const VegetationParams& params,
 /// Wraps an ImageView in a cv::Mat header without copying. Returns an empty Mat for a view
 /// that is empty, not 3-channel, or has an impossible stride.
 cv::Mat wrap_color_view(const ImageView& frame);
+
+/// Robust estimate of the white-noise sigma of an 8-bit ExG code image, in ExG units: the
+/// median absolute response to Immerkaer's Laplacian difference kernel (zero on planes and
+/// smooth shading, 6 sigma std on white noise) over every other row. Median, not mean, so
+/// plant edges (a minority of pixels) barely move it.
+double estimate_exg_noise(const cv::Mat& exg8);
 
 /// Copies `mask` (any resolution) into `out` at frame size (nearest-neighbour).
 void export_mask(const cv::Mat& mask, int width, int height, Detections& out);
