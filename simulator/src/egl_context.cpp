@@ -122,6 +122,22 @@ void choose_llvmpipe_threads() {
   setenv("LP_NUM_THREADS", std::to_string(std::min(16, 2 * cpus)).c_str(), 0);
 }
 
+// Mesa's on-disk shader cache (default ~/.cache/mesa_shader_cache) is one directory shared by
+// every process of the user, written by a background thread ("disk$0") in each process. Runs of
+// a sweep or a test suite start by the dozen, cold in CI; those writer threads are the only
+// non-main threads that allocate during a run, and a rare SIGSEGV inside malloc on a non-main
+// arena points at them. Off, a run costs what a cold cache costs (about 0.17 s of CPU more
+// than a warm one). Unless the user configured the cache (any of its variables, also the old
+// MESA_GLSL_CACHE_* names), turn it off before Mesa creates its screen. See
+// simulator/README.md, "Mesa's shader cache".
+void choose_shader_cache() {
+  for (const char* name : {"MESA_SHADER_CACHE_DISABLE", "MESA_SHADER_CACHE_DIR",
+                           "MESA_GLSL_CACHE_DISABLE", "MESA_GLSL_CACHE_DIR"}) {
+    if (std::getenv(name) != nullptr) return;
+  }
+  setenv("MESA_SHADER_CACHE_DISABLE", "true", 0);
+}
+
 }  // namespace
 
 EglContext::EglContext(const std::string& requested_platform) {
@@ -135,7 +151,10 @@ EglContext::EglContext(const std::string& requested_platform) {
                              "' (CROPNAV_EGL_PLATFORM or backend.params.egl_platform) is not one "
                              "of auto, device, surfaceless, default");
   }
+  // Both before the first EGL call: Mesa reads them when it creates its screen, and no Mesa
+  // thread exists yet to read the environment while it changes.
   choose_llvmpipe_threads();
+  choose_shader_cache();
   const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
   auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
       eglGetProcAddress("eglGetPlatformDisplayEXT"));

@@ -46,3 +46,8 @@ add_dependencies(test_stress_files cropnav cropnav_backend_sim cropnav_detector_
 cropnav_add_test(test_smooth_steering SOURCES test_smooth_steering.cpp)
 add_dependencies(test_smooth_steering cropnav cropnav_backend_sim cropnav_detector_exg
                  cropnav_controller_ibvs cropnav_robot_husky)
+
+# --- reliability: Mesa's on-disk shader cache stays off unless the user asks for it ----------
+cropnav_add_test(test_shader_cache SOURCES test_shader_cache.cpp)
+add_dependencies(test_shader_cache cropnav cropnav_backend_sim cropnav_detector_exg
+                 cropnav_controller_ibvs cropnav_robot_husky)

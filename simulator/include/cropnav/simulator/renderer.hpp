@@ -19,7 +19,8 @@ class EglContext {
  public:
   /// platform: "auto", "device", "surfaceless" or "default"; the environment variable
   /// CROPNAV_EGL_PLATFORM, when set, takes its place. Sets LP_NUM_THREADS for Mesa's llvmpipe
-  /// (twice the usable CPUs) unless it is set already.
+  /// (twice the usable CPUs) unless it is set already, and turns Mesa's on-disk shader cache off
+  /// (MESA_SHADER_CACHE_DISABLE=true) unless a MESA_SHADER_CACHE_* variable is set.
   explicit EglContext(const std::string& platform = "auto");
   ~EglContext();
   EglContext(const EglContext&) = delete;
