@@ -56,7 +56,7 @@ struct NavigationConfig {
   // when the robot, braking at braking_decel_mps2 after frame_latency_s, will come to a halt
   // exit_overshoot_m past it. Waiting for the other camera's window to empty instead put the
   // halt one camera view plus the braking distance past the row end (2 m at 1 m/s).
-  double exit_overshoot_m = 1.0;
+  double exit_overshoot_m = 1.2;
   double braking_decel_mps2 = 1.0;
   double frame_latency_s = 0.1;
   // |v| while the row end is in view ahead, in exit_row, in enter_row and the first 1.5 m of a
@@ -72,7 +72,10 @@ struct NavigationConfig {
   // `reverse` (the paper's) waits for the reversal and servos on the window line. Doing the
   // whole 0.5 m after the reversal at 1.5/m needs ~1 m of travel: the robot reached the next
   // row with the move unfinished whenever the halt came less than ~1.2 m past the row end.
-  bool s_curve_headland = true;
+  // Off by default: with exit_overshoot_m 1.0 it needs 0.82 m of headland on the paper field,
+  // but loses a row of the tiny field with 150 ms latency + 20 % drops and with low-friction
+  // patches (core/NAVIGATION.md).
+  bool s_curve_headland = false;
   double exit_shift_share = 0.5;
   double exit_shift_lead_m = 0.15;
   double headland_curvature_per_m = 1.2;  // the S's arcs; below max_curvature_per_m for margin
