@@ -631,7 +631,7 @@ class HoughDetector final : public Detector {
     fo.s_bend = p_.profile_cubic;
     fo.d_quad = p_.profile_d_quad;
     po.row_mean_frac = p_.profile_row_mean;
-    fo.iterations = 3;
+    fo.iterations = p_.profile_fit_iterations;
     const double v_to = p_.profile_to_frac * height;
     for (int it = 0; it < p_.profile_iterations; ++it) {
       profile_points(index.ptr<std::uint8_t>(0), index.cols, index.rows, index.step[0],
