@@ -26,6 +26,8 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <iterator>
 #include <map>
 #include <numeric>
@@ -73,6 +75,8 @@ struct HoughParams {
   double profile_row_mean = 1.0;        // profile: levels raised by this share of the row's mean
   int profile_fit_iterations = 3;       // profile: reweighted least-squares steps per round
   double profile_spacing_prior = 0.05;  // profile: prior weight holding the spacing terms
+  double tracked_bottom_frac = 0.5;     // tracked row: crossings from a straight lattice fitted
+                                        // on this bottom fraction of the height (0: the curves')
 
   template <class V>
   void visit(V& v) {
@@ -145,6 +149,9 @@ struct HoughParams {
             "profile fit: reweighted least-squares steps per round");
     v.field("profile_spacing_prior", profile_spacing_prior, Unit{""}, Range{0.0, 1e6},
             "profile fit: prior weight (of the data's) holding the spacing at the round's start");
+    v.field("tracked_bottom_frac", tracked_bottom_frac, Unit{""}, Range{0.0, 1.0},
+            "tracked row: bottom crossings from a straight lattice refitted on the points of "
+            "this bottom fraction of the height (0: the rows' own curves)");
     v.field("profile_runs", profile_runs,
             "profile fit: fit the mask runs below lattice_top_frac together with the profile");
   }
@@ -381,33 +388,46 @@ class HoughDetector final : public Detector {
       row.support = support;
       rows.push_back(row);
     }
-    publish_rows(rows, v_bottom, width, height, out);
+    publish_rows(rows, v_bottom, width, out);
   }
 
   // Keeps the strongest max_rows rows, orders them left to right by their bottom crossing and
-  // marks the tracked one.
-  void publish_rows(std::vector<RowLine>& rows, double v_bottom, int width, int height,
-                    Detections& out) const {
-    if (static_cast<int>(rows.size()) > p_.max_rows) {
-      std::stable_sort(rows.begin(), rows.end(),
-                       [](const RowLine& l, const RowLine& r) { return l.support > r.support; });
-      rows.resize(static_cast<std::size_t>(p_.max_rows));
+  // marks the tracked one. crossings (empty, or one per row): the bottom crossings the
+  // tracked-row rule uses in place of the rows' own.
+  void publish_rows(std::vector<RowLine>& rows, double v_bottom, int width, Detections& out,
+                    std::vector<double> crossings = {}) const {
+    if (crossings.size() != rows.size()) {
+      crossings.clear();
+      for (const RowLine& r : rows) crossings.push_back(bottom_u(r, v_bottom));
     }
-    std::stable_sort(rows.begin(), rows.end(), [&](const RowLine& l, const RowLine& r) {
-      return bottom_u(l, v_bottom) < bottom_u(r, v_bottom);
+    std::vector<std::size_t> order(rows.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    if (static_cast<int>(rows.size()) > p_.max_rows) {
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t l, std::size_t r) {
+        return rows[l].support > rows[r].support;
+      });
+      order.resize(static_cast<std::size_t>(p_.max_rows));
+    }
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t l, std::size_t r) {
+      return bottom_u(rows[l], v_bottom) < bottom_u(rows[r], v_bottom);
     });
-    out.rows = rows;
-    out.tracked_row = tracked_row(rows, width, height);
+    out.rows.clear();
+    std::vector<double> u_bottom;
+    for (std::size_t i : order) {
+      out.rows.push_back(rows[i]);
+      u_bottom.push_back(crossings[i]);
+    }
+    out.tracked_row = tracked_row(u_bottom, width);
   }
 
   // The tracked-row rule (the same as cropnav_tools' tracked_by_bottom_crossing, which scores
   // it): the row crossing the bottom image row nearest the centre; when the second nearest is
   // as near up to 10 % of their distance apart, the left one.
-  static int tracked_row(const std::vector<RowLine>& rows, int width, int height) {
-    const double v_bottom = height - 1.0, centre = 0.5 * (width - 1);
+  static int tracked_row(const std::vector<double>& u_bottom, int width) {
+    const double centre = 0.5 * (width - 1);
     int best = -1, second = -1;
-    auto dist = [&](int i) { return std::abs(bottom_u(rows[i], v_bottom) - centre); };
-    for (int i = 0; i < static_cast<int>(rows.size()); ++i) {
+    auto dist = [&](int i) { return std::abs(u_bottom[i] - centre); };
+    for (int i = 0; i < static_cast<int>(u_bottom.size()); ++i) {
       if (best < 0 || dist(i) < dist(best)) {
         second = best;
         best = i;
@@ -416,10 +436,8 @@ class HoughDetector final : public Detector {
       }
     }
     if (second < 0) return best;
-    const double gap = std::abs(bottom_u(rows[best], v_bottom) - bottom_u(rows[second], v_bottom));
-    if (dist(second) - dist(best) < 0.1 * gap &&
-        bottom_u(rows[second], v_bottom) < bottom_u(rows[best], v_bottom))
-      return second;
+    const double gap = std::abs(u_bottom[best] - u_bottom[second]);
+    if (dist(second) - dist(best) < 0.1 * gap && u_bottom[second] < u_bottom[best]) return second;
     return best;
   }
 
@@ -593,6 +611,7 @@ class HoughDetector final : public Detector {
       }
     }
     std::vector<RowLine> rows;
+    std::vector<int> row_k;
     for (const auto& [k, m] : kept) {
       RowLine row;
       if (p_.row_shape == "line") {
@@ -606,9 +625,14 @@ class HoughDetector final : public Detector {
       }
       row.support = m.count;
       rows.push_back(row);
+      row_k.push_back(k);
     }
     if (rows.empty()) return false;
-    publish_rows(rows, v_bottom, width, height, out);
+    std::vector<double> crossings;
+    Lattice local;
+    if (p_.tracked_bottom_frac > 0.0 && bottom_lattice(model, height, local))
+      for (int k : row_k) crossings.push_back(local.u(k, v_bottom));
+    publish_rows(rows, v_bottom, width, out, crossings);
     return true;
   }
 
@@ -616,40 +640,74 @@ class HoughDetector final : public Detector {
   // image row where the spacing is a few pixels or more: the runs merge near the horizon, the
   // index's modulation at the row frequency does not. Keeps the model when a fit fails.
   void refit_on_profile(Lattice& model, int height) {
-    const cv::Mat& index = scratch_.exg8;
-    if (index.empty() || index.type() != CV_8UC1) return;
     ProfileOptions po;
+    LatticeFitOptions fo;
+    if (!profile_options(po, fo)) return;
+    const double v_to = p_.profile_to_frac * height;
+    for (int it = 0; it < p_.profile_iterations; ++it) {
+      read_profile_points(model, height, po, -1e30, v_to, profile_points_);
+      Lattice next = model;
+      if (!fit_lattice(profile_points_, next, fo)) break;
+      model = next;
+    }
+  }
+
+  // The model's tangent lattice at the bottom (straight rows, linear spacing) refitted on the
+  // profile points and runs of the bottom tracked_bottom_frac of the height only: the
+  // crossings there are not pulled by the far rows the cubic also has to follow. False (local
+  // unset) when the fit fails.
+  bool bottom_lattice(const Lattice& model, int height, Lattice& local) {
+    local = model;
+    local.c2 = local.c3 = local.d2 = 0.0;
+    const double v_from = (1.0 - p_.tracked_bottom_frac) * height;
+    ProfileOptions po;
+    LatticeFitOptions fo;
+    if (!profile_options(po, fo)) return false;
+    po.v_min_px = v_from / veg_result_.scale;
+    fo.s_bend = fo.d_quad = false;
+    fo.bend_prior = 1e6;  // straight: c2 stays 0
+    read_profile_points(model, height, po, v_from, 1e30, profile_points_);
+    return fit_lattice(profile_points_, local, fo);
+  }
+
+  // Profile reading and fit options from the parameters; false without an index image.
+  bool profile_options(ProfileOptions& po, LatticeFitOptions& fo) const {
+    const cv::Mat& index = scratch_.exg8;
+    if (index.empty() || index.type() != CV_8UC1) return false;
     po.min_spacing_px = p_.profile_min_spacing_px;
     po.row_step = std::max(1, index.rows / 240);
     po.col_step = std::max(1, index.cols / 320);
     const int threshold_code = static_cast<int>(std::lround(veg_result_.threshold / 2.0 + 128.0));
     po.level_lo = threshold_code - p_.profile_margin;
     po.level_hi = po.level_lo + p_.profile_span;
-    LatticeFitOptions fo;
+    po.row_mean_frac = p_.profile_row_mean;
     fo.inlier_frac = p_.tooth_frac;
     fo.bend_prior = p_.profile_bend_prior;
     fo.s_bend = p_.profile_cubic;
     fo.d_quad = p_.profile_d_quad;
-    po.row_mean_frac = p_.profile_row_mean;
     fo.iterations = p_.profile_fit_iterations;
-    const double v_to = p_.profile_to_frac * height;
-    for (int it = 0; it < p_.profile_iterations; ++it) {
-      profile_points(index.ptr<std::uint8_t>(0), index.cols, index.rows, index.step[0],
-                     veg_result_.scale, model, po, profile_points_);
-      // In frame pixels of clean row mass, as a run's weight is its length.
-      std::size_t kept = 0;
-      for (const LatticePoint& q : profile_points_)
-        if (q.v_px <= v_to)
-          profile_points_[kept++] = {
-              q.u_px, q.v_px, q.weight * p_.profile_weight * model.d_at(q.v_px) * po.row_step};
-      profile_points_.resize(kept);
-      if (p_.profile_runs) {
-        lattice_points(model, height, 1, run_points_);
-        profile_points_.insert(profile_points_.end(), run_points_.begin(), run_points_.end());
-      }
-      Lattice next = model;
-      if (!fit_lattice(profile_points_, next, fo)) break;
-      model = next;
+    fo.prior_weight = p_.profile_spacing_prior;
+    return true;
+  }
+
+  // Profile points of `model` between image rows v_from and v_to (frame px), weighted as clean
+  // row mass (a run's weight is its length), plus (profile_runs) the model's run points below
+  // v_from.
+  void read_profile_points(const Lattice& model, int height, const ProfileOptions& po,
+                           double v_from, double v_to, std::vector<LatticePoint>& pts) {
+    const cv::Mat& index = scratch_.exg8;
+    profile_points(index.ptr<std::uint8_t>(0), index.cols, index.rows, index.step[0],
+                   veg_result_.scale, model, po, pts);
+    std::size_t kept = 0;
+    for (const LatticePoint& q : pts)
+      if (q.v_px >= v_from && q.v_px <= v_to)
+        pts[kept++] = {q.u_px, q.v_px,
+                       q.weight * p_.profile_weight * model.d_at(q.v_px) * po.row_step};
+    pts.resize(kept);
+    if (p_.profile_runs) {
+      lattice_points(model, height, 1, run_points_);
+      for (const LatticePoint& q : run_points_)
+        if (q.v_px >= v_from) pts.push_back(q);
     }
   }
 

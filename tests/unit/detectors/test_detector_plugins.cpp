@@ -208,3 +208,24 @@ TEST_CASE("hough on a real CRBD photograph", "[hough]") {
   CHECK(row_u(out.rows[out.tracked_row], 239) == Approx(159.9).margin(8.0));
   CHECK(out.rows.size() >= 3);
 }
+
+// CRBD 020 is a near-tie: ground truth (crop_row_020.crp, bottom row) puts rows at
+// 159.5 - 60.3 = 99.2 and 203.9 px, 60.3 and 44.4 px from the centre, so the right row is
+// tracked. The rows' cubics, pulled by the far rows, cross the bottom at about 103 and 208
+// px (56.5 / 48.7 px: within 10 % of the gap, so left); the straight lattice refitted on the
+// bottom half of the frame (tracked_bottom_frac) gets the right one.
+TEST_CASE("hough picks the tracked row from the bottom of the frame on a near-tie", "[hough]") {
+  const std::string path =
+      std::string(CROPNAV_SHARED_DATA_DIR) + "/real_rows/crbd/images/crop_row_020.JPG";
+  const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
+  REQUIRE(!img.empty());
+  Detections out;
+  make("hough")->detect(view(img, PixelFormat::kBgr8), {}, out);
+  REQUIRE(out.tracked_row >= 0);
+  CHECK(row_u(out.rows[out.tracked_row], 239) == Approx(203.9).margin(8.0));
+  // The rows' own crossings (the previous rule) track the left row.
+  Detections curves;
+  make("hough", {{"tracked_bottom_frac", "0"}})->detect(view(img, PixelFormat::kBgr8), {}, curves);
+  REQUIRE(curves.tracked_row >= 0);
+  CHECK(row_u(curves.rows[curves.tracked_row], 239) == Approx(99.2).margin(8.0));
+}
