@@ -24,6 +24,7 @@
 //    refit (the core's robust row fit on each tooth's points, kept when it agrees with the
 //    pencil line) remains as a choice and as the fallback.
 #include <algorithm>
+#include <array>
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -75,6 +76,7 @@ struct HoughParams {
   double profile_row_mean = 1.0;        // profile: levels raised by this share of the row's mean
   int profile_fit_iterations = 3;       // profile: reweighted least-squares steps per round
   double profile_spacing_prior = 0.05;  // profile: prior weight holding the spacing terms
+  double bottom_blend_frac = 0.2;       // rows too: blended toward the bottom lattice
   double tracked_bottom_frac = 0.5;     // tracked row: crossings from a straight lattice fitted
                                         // on this bottom fraction of the height (0: the curves')
 
@@ -149,6 +151,9 @@ struct HoughParams {
             "profile fit: reweighted least-squares steps per round");
     v.field("profile_spacing_prior", profile_spacing_prior, Unit{""}, Range{0.0, 1e6},
             "profile fit: prior weight (of the data's) holding the spacing at the round's start");
+    v.field("bottom_blend_frac", bottom_blend_frac, Unit{""}, Range{0.0, 1.0},
+            "rows: blended toward the bottom lattice (tracked_bottom_frac) up to this fraction "
+            "of the height (0: the model's own curves)");
     v.field("tracked_bottom_frac", tracked_bottom_frac, Unit{""}, Range{0.0, 1.0},
             "tracked row: bottom crossings from a straight lattice refitted on the points of "
             "this bottom fraction of the height (0: the rows' own curves)");
@@ -610,6 +615,9 @@ class HoughDetector final : public Detector {
         kept[k] = m;
       }
     }
+    Lattice local;
+    const bool have_local = p_.tracked_bottom_frac > 0.0 && bottom_lattice(model, height, local);
+    if (have_local && p_.bottom_blend_frac > 0.0) blend_bottom(local, height, model);
     std::vector<RowLine> rows;
     std::vector<int> row_k;
     for (const auto& [k, m] : kept) {
@@ -629,8 +637,7 @@ class HoughDetector final : public Detector {
     }
     if (rows.empty()) return false;
     std::vector<double> crossings;
-    Lattice local;
-    if (p_.tracked_bottom_frac > 0.0 && bottom_lattice(model, height, local))
+    if (have_local)
       for (int k : row_k) crossings.push_back(local.u(k, v_bottom));
     publish_rows(rows, v_bottom, width, out, crossings);
     return true;
@@ -668,6 +675,63 @@ class HoughDetector final : public Detector {
     fo.bend_prior = 1e6;  // straight: c2 stays 0
     read_profile_points(model, height, po, v_from, 1e30, profile_points_);
     return fit_lattice(profile_points_, local, fo);
+  }
+
+  // The model moved toward `local` near the bottom: c(v) and d(v) blended with weight
+  // w(t) = max(0, 1 - t / bottom_blend_frac) (1 at the bottom, 0 from the fraction up), and
+  // refitted as a cubic c and quadratic d by least squares over every image row.
+  void blend_bottom(const Lattice& local, int height, Lattice& model) const {
+    std::array<std::array<double, 4>, 4> ac{};
+    std::array<double, 4> bc{}, bd{};
+    std::array<std::array<double, 4>, 4> ad{};
+    for (int y = 0; y < height; ++y) {
+      const double v = y, t = model.t(v);
+      const double wb = std::max(0.0, 1.0 - t / p_.bottom_blend_frac);
+      const double c = (1.0 - wb) * model.c_at(v) + wb * local.c_at(v);
+      const double d = (1.0 - wb) * model.d_at(v) + wb * local.d_at(v);
+      const double f[4] = {1.0, t, t * t, t * t * t};
+      for (int i = 0; i < 4; ++i) {
+        for (int j = 0; j < 4; ++j) {
+          ac[i][j] += f[i] * f[j];
+          if (i < 3 && j < 3) ad[i][j] += f[i] * f[j];
+        }
+        bc[i] += f[i] * c;
+        if (i < 3) bd[i] += f[i] * d;
+      }
+    }
+    ad[3][3] = 1.0;
+    bd[3] = 0.0;
+    auto solve4 = [](std::array<std::array<double, 4>, 4> a, std::array<double, 4> b,
+                     std::array<double, 4>& x) {
+      for (int col = 0; col < 4; ++col) {
+        int piv = col;
+        for (int r = col + 1; r < 4; ++r)
+          if (std::abs(a[r][col]) > std::abs(a[piv][col])) piv = r;
+        if (std::abs(a[piv][col]) < 1e-12) return false;
+        std::swap(a[piv], a[col]);
+        std::swap(b[piv], b[col]);
+        for (int r = col + 1; r < 4; ++r) {
+          const double g = a[r][col] / a[col][col];
+          for (int c = col; c < 4; ++c) a[r][c] -= g * a[col][c];
+          b[r] -= g * b[col];
+        }
+      }
+      for (int r = 3; r >= 0; --r) {
+        double sum = b[r];
+        for (int c = r + 1; c < 4; ++c) sum -= a[r][c] * x[c];
+        x[r] = sum / a[r][r];
+      }
+      return std::all_of(x.begin(), x.end(), [](double xi) { return std::isfinite(xi); });
+    };
+    std::array<double, 4> xc{}, xd{};
+    if (!solve4(ac, bc, xc) || !solve4(ad, bd, xd)) return;
+    model.c0 = xc[0];
+    model.c1 = xc[1];
+    model.c2 = xc[2];
+    model.c3 = xc[3];
+    model.d0 = xd[0];
+    model.d1 = xd[1];
+    model.d2 = xd[2];
   }
 
   // Profile reading and fit options from the parameters; false without an index image.
