@@ -670,7 +670,7 @@ class HoughDetector final : public Detector {
     ProfileOptions po;
     LatticeFitOptions fo;
     if (!profile_options(po, fo)) return false;
-    po.v_min_px = v_from / veg_result_.scale;
+    po.v_min_px = v_from;  // frame px, as profile_points compares it
     fo.s_bend = fo.d_quad = false;
     fo.bend_prior = 1e6;  // straight: c2 stays 0
     read_profile_points(model, height, po, v_from, 1e30, profile_points_);
