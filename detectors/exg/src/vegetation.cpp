@@ -8,6 +8,8 @@
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cropnav/exg/canopy_split.hpp"
+
 namespace cropnav::exg {
 namespace {
 
@@ -283,6 +285,8 @@ void segment_vegetation(const cv::Mat& frame, const VegetationParams& params, Ve
     code_t = exg_to_code(*params.fixed_threshold);
   } else {
     code_t = std::max<double>(otsu_code(s.exg8), exg_to_code(min_threshold));
+    code_t = shadowed_canopy_threshold(*work, s.exg8, code_t, exg_to_code(min_threshold),
+                                       params.canopy);  // closed canopy: leaves in shadow
   }
   result.threshold = code_to_exg(code_t);
   cv::threshold(s.exg8, s.mask, code_t, 255, cv::THRESH_BINARY);
@@ -299,6 +303,10 @@ void segment_vegetation(const cv::Mat& frame, const VegetationParams& params, Ve
     result.plants.push_back({(blob.sum_x / blob.area + 0.5) * sc - 0.5,
                              (blob.sum_y / blob.area + 0.5) * sc - 0.5, blob.area * sc * sc});
   };
+  auto add_wide = [&](const Blob& b) {  // merged rows: cut at their coverage valleys
+    split_wide_piece(s.mask, b.x0, b.x1, b.y0, b.y1, max_width_px, params.min_area_px,
+                     result.scale, params.canopy, result.plants);
+  };
   bool any_split = false;
   for (Blob& blob : s.blobs) {
     if (blob.area < params.min_area_px) continue;
@@ -310,7 +318,10 @@ void segment_vegetation(const cv::Mat& frame, const VegetationParams& params, Ve
       any_split = true;
       continue;
     }
-    if (w > max_width_px) continue;
+    if (w > max_width_px) {
+      add_wide(blob);
+      continue;
+    }
     add_plant(blob);
   }
   if (!any_split) return;
@@ -321,7 +332,11 @@ void segment_vegetation(const cv::Mat& frame, const VegetationParams& params, Ve
   for (Run& run : s.runs) run.keep = s.blobs[static_cast<std::size_t>(run.blob)].split;
   label_runs(s.mask, band, s);
   for (const Blob& piece : s.blobs) {
-    if (piece.area < params.min_area_px || piece.x1 - piece.x0 + 1 > max_width_px) continue;
+    if (piece.area < params.min_area_px) continue;
+    if (piece.x1 - piece.x0 + 1 > max_width_px) {
+      add_wide(piece);
+      continue;
+    }
     add_plant(piece);
   }
 }

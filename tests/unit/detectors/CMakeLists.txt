@@ -12,6 +12,8 @@ endif()
 # The shared segmentation under sensor noise, linked directly.
 if(TARGET cropnav_vegetation)
   cropnav_add_test(test_exg_noise SOURCES test_exg_noise.cpp LIBS cropnav_vegetation ${OpenCV_LIBS})
+  # Closed canopy: shadowed leaves, rows joined by their leaves.
+  cropnav_add_test(test_exg_canopy SOURCES test_exg_canopy.cpp LIBS cropnav_vegetation ${OpenCV_LIBS})
 endif()
 
 cropnav_add_test(test_detect_cli SOURCES test_detect_cli.cpp LIBS ${OpenCV_LIBS})

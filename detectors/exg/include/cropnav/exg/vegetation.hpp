@@ -10,6 +10,7 @@
 #include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/params.hpp"
 #include "cropnav/core/types.hpp"
+#include "cropnav/exg/canopy_split.hpp"
 
 namespace cropnav::exg {
 
@@ -46,6 +47,7 @@ struct VegetationParams {
   int band_height_px = 16;
   double max_blob_width_frac = 0.3;  // pieces wider than this fraction of the frame are dropped
   int max_process_width_px = 1280;   // wider frames are downscaled first (results scaled back)
+  CanopyParams canopy;               // closed canopy (canopy_split.hpp)
 
   template <class V>
   void visit(V& v) {
@@ -80,6 +82,7 @@ struct VegetationParams {
             "pieces wider than this fraction of the frame width are dropped");
     v.field("max_process_width_px", max_process_width_px, Unit{"px"}, Range{16, 100000},
             "frames wider than this are downscaled before processing");
+    canopy.visit(v);
   }
 };
 

@@ -1,0 +1,62 @@
+// Closed canopy (rows whose plants touch, issue 12): the two ways the plain segmentation loses
+// the row there, and their repair. Internal to the vegetation segmentation (vegetation.cpp
+// calls both); see detectors/exg/README.md, "Closed canopy".
+//
+// 1. Shadowed canopy. When vegetation fills most of the frame, Otsu's two classes are no
+//    longer soil and plants but lit and shadowed leaves (the robot's shadow covers the row
+//    under the camera): the row being followed drops out of the mask. The threshold is lowered
+//    to the valley between soil and the shadowed leaves when the pixels between the two are
+//    many and vegetation by hue (chromatic ExG), not straw or soil.
+// 2. Merged rows. A band piece wider than max_blob_width_frac of the frame (neighbouring rows
+//    joined by their leaves) is cut at the valleys of its column coverage (mask pixels per
+//    column): one centre per part that is plant-sized.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "cropnav/core/param_binding.hpp"
+#include "cropnav/core/types.hpp"
+
+namespace cropnav::exg {
+
+struct CanopyParams {
+  // Shadowed canopy: pixels between the soil/shadow valley and Otsu's threshold must be at
+  // least this fraction of the frame, with a chromatic ExG (255 (2g - r - b)) of at least
+  // shadow_min_chroma_exg, for the threshold to drop to that valley. 0 = off.
+  double shadow_min_frac = 0.05;
+  double shadow_min_chroma_exg = 100.0;
+  // Merged rows: columns whose (smoothed) coverage is below this fraction of the band's
+  // highest column are a gap between rows. 0 = off.
+  double valley_frac = 0.5;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("canopy_shadow_min_frac", shadow_min_frac, Unit{""}, Range{0.0, 1.0},
+            "closed canopy: fraction of the frame between soil and Otsu's threshold, green by "
+            "hue, that lowers the threshold to the soil valley; 0 = off");
+    v.field("canopy_shadow_min_chroma_exg", shadow_min_chroma_exg, Unit{"ExG"},
+            Range{-510.0, 510.0},
+            "closed canopy: chromatic ExG those pixels need on average to count as leaves");
+    v.field("canopy_valley_frac", valley_frac, Unit{""}, Range{0.0, 1.0},
+            "merged rows: a too-wide band piece is cut where its column coverage falls below "
+            "this fraction of its peak; 0 = off");
+  }
+};
+
+/// Threshold code (8-bit ExG code, e/2 + 128) to use instead of Otsu's `otsu_code` on a frame
+/// whose vegetation is split into lit and shadowed leaves; `otsu_code` itself when it is not.
+/// `frame` is the 3-channel frame the codes were computed from, `floor_code` the lowest
+/// threshold allowed.
+double shadowed_canopy_threshold(const cv::Mat& frame, const cv::Mat& exg8, double otsu_code,
+                                 double floor_code, const CanopyParams& params);
+
+/// Plant centres of the (processed-resolution) mask inside [x0, x1] x [y0, y1] (inclusive),
+/// one per part between coverage valleys; parts wider than max_width_px or smaller than
+/// min_area_px give none. Appends to `centres` in frame pixels (`scale` frame pixels per
+/// processed pixel).
+void split_wide_piece(const cv::Mat& mask, int x0, int x1, int y0, int y1, double max_width_px,
+                      double min_area_px, double scale, const CanopyParams& params,
+                      std::vector<PlantDetection>& centres);
+
+}  // namespace cropnav::exg
