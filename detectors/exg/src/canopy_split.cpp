@@ -12,16 +12,16 @@ double shadowed_canopy_threshold(const cv::Mat& frame, const cv::Mat& exg8, doub
   if (params.shadow_min_frac <= 0.0 || frame.empty() || frame.type() != CV_8UC3 ||
       exg8.size() != frame.size())
     return otsu_code;
-  // Every other pixel of every other row is plenty for a histogram and keeps the cost at a
-  // quarter of a pass. Per code: the pixel count and the sums of 2G - R - B and R + G + B, so
-  // the chromatic ExG of any code range is one division.
+  // One pixel in 4 x 4 is plenty for a fraction of 5 % (19200 samples at 640x480) and keeps
+  // the cost small on every frame. Per code: the pixel count and the sums of 2G - R - B and
+  // R + G + B, so the chromatic ExG of any code range is one division.
   std::uint32_t hist[256] = {};
   std::int64_t exg_sum[256] = {}, level_sum[256] = {};
   std::uint32_t sampled = 0;
-  for (int y = 0; y < exg8.rows; y += 2) {
+  for (int y = 0; y < exg8.rows; y += 4) {
     const std::uint8_t* code = exg8.ptr<std::uint8_t>(y);
     const std::uint8_t* px = frame.ptr<std::uint8_t>(y);
-    for (int x = 0; x < exg8.cols; x += 2) {
+    for (int x = 0; x < exg8.cols; x += 4) {
       const std::uint8_t c = code[x];
       const std::uint8_t* p = px + 3 * x;
       ++hist[c];
@@ -49,9 +49,11 @@ double shadowed_canopy_threshold(const cv::Mat& frame, const cv::Mat& exg8, doub
 }
 
 void split_wide_piece(const cv::Mat& mask, int x0, int x1, int y0, int y1, double max_width_px,
-                      double min_area_px, double scale, const CanopyParams& params,
-                      std::vector<PlantDetection>& centres) {
-  if (params.valley_frac <= 0.0 || mask.empty()) return;
+                      double min_area_px, double scale, double cover_frac,
+                      const CanopyParams& params, std::vector<PlantDetection>& centres) {
+  // Only in a closed-canopy frame: elsewhere (sparse plants, real photographs whose rows merge
+  // near the horizon) a wide piece is merged rows, dropped as before.
+  if (mask.empty() || cover_frac < params.min_cover_frac) return;
   x0 = std::max(x0, 0);
   y0 = std::max(y0, 0);
   x1 = std::min(x1, mask.cols - 1);
@@ -95,8 +97,6 @@ void split_wide_piece(const cv::Mat& mask, int x0, int x1, int y0, int y1, doubl
     const int a = i;
     while (i < width && smooth[static_cast<std::size_t>(i)] >= level) ++i;
     const int b = i;  // part [a, b)
-    // A part as wide as the piece has no valley: canopy with no row gap, no evidence.
-    if (b - a > max_width_px) continue;
     double area = 0.0, sum_x = 0.0, sum_y = 0.0;
     for (int k = a; k < b; ++k) {
       const double n = cover[static_cast<std::size_t>(k)];
@@ -105,6 +105,11 @@ void split_wide_piece(const cv::Mat& mask, int x0, int x1, int y0, int y1, doubl
       sum_y += row_sum[static_cast<std::size_t>(k)];
     }
     if (area < min_area_px || area <= 0.0) continue;
+    // A row of plants at closure spans about its spacing: wider than max_width_px (meant for
+    // merged rows near the horizon of sparse fields) under the camera.
+    const double limit_px = std::max(max_width_px, params.part_width_frac * mask.cols);
+    // Wider than that: canopy with no row gap in this band, no evidence of where the row is.
+    if (b - a > limit_px) continue;
     // Processed pixel i covers frame pixels [i*scale, (i+1)*scale), as in vegetation.cpp.
     centres.push_back({(sum_x / area + 0.5) * scale - 0.5, (sum_y / area + 0.5) * scale - 0.5,
                        area * scale * scale});

@@ -303,9 +303,12 @@ void segment_vegetation(const cv::Mat& frame, const VegetationParams& params, Ve
     result.plants.push_back({(blob.sum_x / blob.area + 0.5) * sc - 0.5,
                              (blob.sum_y / blob.area + 0.5) * sc - 0.5, blob.area * sc * sc});
   };
-  auto add_wide = [&](const Blob& b) {  // merged rows: cut at their coverage valleys
+  double cover_frac = -1.0;             // of the mask, computed at the first wide piece
+  auto add_wide = [&](const Blob& b) {  // closed canopy: merged rows cut at coverage valleys
+    if (cover_frac < 0.0)
+      cover_frac = cv::countNonZero(s.mask) / static_cast<double>(s.mask.total());
     split_wide_piece(s.mask, b.x0, b.x1, b.y0, b.y1, max_width_px, params.min_area_px,
-                     result.scale, params.canopy, result.plants);
+                     result.scale, cover_frac, params.canopy, result.plants);
   };
   bool any_split = false;
   for (Blob& blob : s.blobs) {

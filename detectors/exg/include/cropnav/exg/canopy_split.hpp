@@ -26,9 +26,14 @@ struct CanopyParams {
   // shadow_min_chroma_exg, for the threshold to drop to that valley. 0 = off.
   double shadow_min_frac = 0.05;
   double shadow_min_chroma_exg = 100.0;
-  // Merged rows: columns whose (smoothed) coverage is below this fraction of the band's
-  // highest column are a gap between rows. 0 = off.
+  // Merged rows, only in frames whose mask covers at least min_cover_frac (closed canopy;
+  // elsewhere wide pieces are dropped as before): a piece wider than max_blob_width_frac is cut
+  // where its smoothed column coverage falls below valley_frac of its peak (0: not cut), and
+  // each part up to part_width_frac of the frame width (a row of large plants under the
+  // camera) gives one centre.
+  double min_cover_frac = 0.5;
   double valley_frac = 0.5;
+  double part_width_frac = 0.6;
 
   template <class V>
   void visit(V& v) {
@@ -38,9 +43,14 @@ struct CanopyParams {
     v.field("canopy_shadow_min_chroma_exg", shadow_min_chroma_exg, Unit{"ExG"},
             Range{-510.0, 510.0},
             "closed canopy: chromatic ExG those pixels need on average to count as leaves");
+    v.field("canopy_min_cover_frac", min_cover_frac, Unit{""}, Range{0.0, 1.0},
+            "merged rows: mask fraction of the frame from which wide pieces are split, not "
+            "dropped");
     v.field("canopy_valley_frac", valley_frac, Unit{""}, Range{0.0, 1.0},
-            "merged rows: a too-wide band piece is cut where its column coverage falls below "
-            "this fraction of its peak; 0 = off");
+            "merged rows: a too-wide piece is cut where its column coverage falls below this "
+            "fraction of its peak; 0 = not cut");
+    v.field("canopy_part_width_frac", part_width_frac, Unit{""}, Range{0.01, 1.0},
+            "merged rows: widest part that still gives a centre (fraction of the frame width)");
   }
 };
 
@@ -52,11 +62,12 @@ double shadowed_canopy_threshold(const cv::Mat& frame, const cv::Mat& exg8, doub
                                  double floor_code, const CanopyParams& params);
 
 /// Plant centres of the (processed-resolution) mask inside [x0, x1] x [y0, y1] (inclusive),
-/// one per part between coverage valleys; parts wider than max_width_px or smaller than
-/// min_area_px give none. Appends to `centres` in frame pixels (`scale` frame pixels per
-/// processed pixel).
+/// one per part between coverage valleys, when `cover_frac` (mask pixels / frame pixels) marks
+/// a closed-canopy frame; parts wider than part_width_frac of the frame (or max_width_px, if
+/// larger) or smaller than min_area_px give none. Appends to `centres` in frame pixels
+/// (`scale` frame pixels per processed pixel).
 void split_wide_piece(const cv::Mat& mask, int x0, int x1, int y0, int y1, double max_width_px,
-                      double min_area_px, double scale, const CanopyParams& params,
-                      std::vector<PlantDetection>& centres);
+                      double min_area_px, double scale, double cover_frac,
+                      const CanopyParams& params, std::vector<PlantDetection>& centres);
 
 }  // namespace cropnav::exg
