@@ -307,8 +307,8 @@ void segment_vegetation(const cv::Mat& frame, const VegetationParams& params, Ve
   auto add_wide = [&](const Blob& b) {  // closed canopy: merged rows cut at coverage valleys
     if (cover_frac < 0.0)
       cover_frac = cv::countNonZero(s.mask) / static_cast<double>(s.mask.total());
-    split_wide_piece(s.mask, b.x0, b.x1, b.y0, b.y1, max_width_px, params.min_area_px,
-                     result.scale, cover_frac, params.canopy, result.plants);
+    split_wide_piece(s.mask, b.x0, b.x1, b.y0, b.y1, max_width_px, params.min_area_px, result.scale,
+                     cover_frac, params.canopy, result.plants);
   };
   bool any_split = false;
   for (Blob& blob : s.blobs) {
