@@ -5,11 +5,12 @@
 // 1. Shadowed canopy. When vegetation fills most of the frame, Otsu's two classes are no
 //    longer soil and plants but lit and shadowed leaves (the robot's shadow covers the row
 //    under the camera): the row being followed drops out of the mask. The threshold is lowered
-//    to the valley between soil and the shadowed leaves when the pixels between the two are
-//    many and vegetation by hue (chromatic ExG), not straw or soil.
-// 2. Merged rows. A band piece wider than max_blob_width_frac of the frame (neighbouring rows
-//    joined by their leaves) is cut at the valleys of its column coverage (mask pixels per
-//    column): one centre per part that is plant-sized.
+//    to the floor (min_threshold; soil is below it lit or shadowed) when the pixels between
+//    the floor and Otsu's threshold are many and vegetation by hue (chromatic ExG), not straw.
+// 2. Merged rows. In a frame mostly covered by vegetation, a piece wider than
+//    max_blob_width_frac of the frame (a row of large plants under the camera, or rows joined
+//    by their leaves) is cut at the valleys of its column coverage (mask pixels per column):
+//    one centre per part up to part_width_frac of the frame width.
 #pragma once
 
 #include <opencv2/core.hpp>
