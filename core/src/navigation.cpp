@@ -113,6 +113,7 @@ Navigation::Selection Navigation::select(CameraId camera, const Detections& dete
     }
   }
   require_row_contrast(sel);
+  require_row_area(camera, sel);
   return sel;
 }
 
@@ -135,6 +136,49 @@ void Navigation::require_row_contrast(Selection& sel) const {
   sel.inside.clear();
 }
 
+RowFit Navigation::fit_window(CameraId camera, const Selection& sel) const {
+  const CameraSetup& setup = assumed_camera(camera);
+  std::vector<RowPoint> points;
+  double mean_v = 0.0;
+  for (const GroundCrop& c : sel.inside) {
+    // Weighted by the blob's ground area: weeds are small scattered blobs, and with unit
+    // weights a line through a few of them and one crop beat the row (the robot swerved onto
+    // weeds, stress/weeds_*.yaml).
+    points.push_back(RowPoint{c.u_px, c.v_px, ground_area_m2(setup, c)});
+    mean_v += c.v_px;
+  }
+  if (points.empty()) return RowFit{};
+  mean_v /= sel.inside.size();
+  RowFitOptions options;
+  options.min_inliers = 2;
+  // The inlier band is metric on the ground, turned into pixels at the crops' mean depth.
+  options.inlier_threshold_px =
+      std::max(1.0, lateral_shift_px(setup, config_.fit_inlier_m, mean_v));
+  return fit_row_line(points, options);
+}
+
+double Navigation::ground_area_m2(const CameraSetup& setup, const GroundCrop& crop) {
+  // Pixels over the squared lateral scale at the blob's image row: the ground area up to the
+  // foreshortening along the view (the same for a crop and a weed at the same depth).
+  const double px_per_m = std::max(1e-6, lateral_shift_px(setup, 1.0, crop.v_px));
+  return std::max(1e-9, crop.area_px) / (px_per_m * px_per_m);
+}
+
+void Navigation::require_row_area(CameraId camera, Selection& sel) const {
+  if (config_.row_min_area_m2 <= 0.0 || sel.inside.empty()) return;
+  // Crops on one line with the area of a couple of plants; scattered weeds (a few per 5 cm
+  // band, each small) stay far below it.
+  const RowFit fit = fit_window(camera, sel);
+  // No line (a single crop): the largest crop alone must have the area.
+  double evidence_m2 = fit.ok ? fit.inlier_weight : 0.0;
+  if (!fit.ok)
+    for (const GroundCrop& c : sel.inside)
+      evidence_m2 = std::max(evidence_m2, ground_area_m2(assumed_camera(camera), c));
+  if (evidence_m2 >= config_.row_min_area_m2) return;
+  sel.outside.insert(sel.outside.end(), sel.inside.begin(), sel.inside.end());
+  sel.inside.clear();
+}
+
 bool Navigation::fit_and_track(CameraId camera, const Selection& sel, NavigationOutput& out) {
   out.crops_in_window = static_cast<int>(sel.inside.size());
   if (static_cast<int>(sel.inside.size()) < std::max(2, config_.min_crops_for_fit)) {
@@ -145,19 +189,7 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
     return false;
   }
   const CameraSetup& setup = assumed_camera(camera);
-  std::vector<RowPoint> points;
-  double mean_v = 0.0;
-  for (const GroundCrop& c : sel.inside) {
-    points.push_back(RowPoint{c.u_px, c.v_px, 1.0});
-    mean_v += c.v_px;
-  }
-  mean_v /= sel.inside.size();
-  RowFitOptions options;
-  options.min_inliers = 2;
-  // The inlier band is metric on the ground, turned into pixels at the crops' mean depth.
-  options.inlier_threshold_px =
-      std::max(1.0, lateral_shift_px(setup, config_.fit_inlier_m, mean_v));
-  const RowFit fit = fit_row_line(points, options);
+  const RowFit fit = fit_window(camera, sel);
   if (!fit.ok) return false;
 
   out.feature = row_feature_from_line(fit.a_px, fit.b, setup.intrinsics);
@@ -173,12 +205,29 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
     x_lo = std::min(x_lo, c.x_m);
     x_hi = std::max(x_hi, c.x_m);
   }
+  // Persistence: the window is dead-reckoned with the commands (and shifted by the row spacing
+  // at a row end), so the row can only drift from it by odometry error and the spacing's
+  // spread. A fit that moves it further in one frame (weeds lined up beside a few crops, the
+  // near crops hidden in the robot's shadow) is followed only by row_max_step_m /
+  // row_max_slope_step, and the controller gets the window. Not while looking for the first
+  // row: the window starts straight ahead, wherever the row is.
+  const bool bounded =
+      config_.row_max_step_m > 0.0 && (state_ != NavState::kEnterRow || rows_followed_ > 0);
+  const GroundWindow before = window_;
+  bool clamped = false;
   Vec3 g0, g1;
   if (x_hi - x_lo >= kMinSlopeSpanM && fit.inlier_count >= 3 && fit.v_max_px - fit.v_min_px > 1.0 &&
       pixel_to_ground(setup, fit.u_at(fit.v_max_px), fit.v_max_px, g0) &&
       pixel_to_ground(setup, fit.u_at(fit.v_min_px), fit.v_min_px, g1) &&
       std::abs(g1.x - g0.x) > 1e-6) {
-    window_.slope = std::clamp((g1.y - g0.y) / (g1.x - g0.x), -1.0, 1.0);
+    double slope = std::clamp((g1.y - g0.y) / (g1.x - g0.x), -1.0, 1.0);
+    if (bounded && std::abs(slope - before.slope) > config_.row_max_slope_step) {
+      slope = before.slope + std::copysign(config_.row_max_slope_step, slope - before.slope);
+      clamped = true;
+    }
+    window_.slope = slope;
+  } else if (bounded) {
+    clamped = true;  // too few or too close crops for a slope: the fit's line is no better
   }
   double mx = 0.0, my = 0.0;
   int n = 0;
@@ -189,9 +238,17 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
     ++n;
   }
   if (n > 0) {
-    window_.offset_m = my / n - window_.slope * (mx / n);
-    anchor_x_m_ = mx / n;
+    mx /= n;
+    my /= n;
+    const double predicted_y = before.offset_m + before.slope * mx;
+    if (bounded && std::abs(my - predicted_y) > config_.row_max_step_m) {
+      my = predicted_y + std::copysign(config_.row_max_step_m, my - predicted_y);
+      clamped = true;
+    }
+    window_.offset_m = my - window_.slope * mx;
+    anchor_x_m_ = mx;
   }
+  if (clamped) window_feature(camera, out);
   return true;
 }
 

@@ -153,8 +153,12 @@ class KinematicDetector final : public Detector {
       const double dx = plant.x_m - p.x_m, dy = plant.y_m - p.y_m;
       const Vec3 q{c * dx + s * dy, -s * dx + c * dy, 0.0};
       double u = 0.0, v = 0.0;
-      if (project_robot_point(cam, q, u, v) && u >= 0 && u <= u_max && v >= 0 && v <= v_max)
-        out.plants.push_back({u, v, 40.0});
+      if (project_robot_point(cam, q, u, v) && u >= 0 && u <= u_max && v >= 0 && v <= v_max) {
+        // The plant's own ground area in pixels at its depth, as a detector sees it (the
+        // navigation weighs crops by it and wants a plant's worth on the row).
+        const double px_per_m = lateral_shift_px(cam, 1.0, v);
+        out.plants.push_back({u, v, M_PI * plant.radius_m * plant.radius_m * px_per_m * px_per_m});
+      }
     }
     std::uniform_real_distribution<double> u_px(0.0, u_max), v_px(0.0, v_max);
     for (int i = 0; i < world_->noise_blobs_per_frame; ++i) {

@@ -25,7 +25,7 @@ class ExgDetector final : public Detector {
   void detect(const ImageView& frame, const DetectOptions& options, Detections& out) override {
     out.clear();
     const cv::Mat image = wrap_color_view(frame);  // empty for gray or broken views
-    segment_vegetation(image, params_, scratch_, result_);
+    segment_vegetation(image, params_, scratch_, result_, frame.format);
     out.plants = result_.plants;
     if (options.want_mask && !frame.empty())
       export_mask(result_.mask, frame.width, frame.height, out);

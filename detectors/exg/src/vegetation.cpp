@@ -186,6 +186,16 @@ void label_runs(const cv::Mat& mask, int band_px, VegetationScratch& s) {
   }
 }
 
+// Mean R - G of each blob of the first labelling (red and green channels at red_ch, 1).
+void sum_red_minus_green(const cv::Mat& image, int red_ch, VegetationScratch& s) {
+  for (const Run& run : s.runs) {
+    const std::uint8_t* row = image.ptr<std::uint8_t>(run.y);
+    int sum = 0;
+    for (int x = run.x0; x < run.x1; ++x) sum += row[3 * x + red_ch] - row[3 * x + 1];
+    s.blobs[static_cast<std::size_t>(run.blob)].sum_red_minus_green += sum;
+  }
+}
+
 }  // namespace
 
 double estimate_exg_noise(const cv::Mat& exg8) {
@@ -244,7 +254,7 @@ void export_mask(const cv::Mat& mask, int width, int height, Detections& out) {
 }
 
 void segment_vegetation(const cv::Mat& frame, const VegetationParams& params, VegetationScratch& s,
-                        VegetationResult& result) {
+                        VegetationResult& result, PixelFormat format) {
   result.plants.clear();
   result.scale = 1.0;
   result.threshold = 0.0;
@@ -291,6 +301,8 @@ void segment_vegetation(const cv::Mat& frame, const VegetationParams& params, Ve
   result.mask = s.mask;
 
   label_runs(s.mask, 0, s);
+  const bool residue_test = params.residue_red_excess < 255.0;
+  if (residue_test) sum_red_minus_green(*work, format == PixelFormat::kBgr8 ? 2 : 0, s);
   const double max_width_px = params.max_blob_width_frac * work->cols;
   const int band = params.band_height_px;
   auto add_plant = [&](const Blob& blob) {
@@ -302,6 +314,7 @@ void segment_vegetation(const cv::Mat& frame, const VegetationParams& params, Ve
   bool any_split = false;
   for (Blob& blob : s.blobs) {
     if (blob.area < params.min_area_px) continue;
+    if (residue_test && blob.sum_red_minus_green > params.residue_red_excess * blob.area) continue;
     // Split row strips (tall and thin) and merged vegetation (too wide for one plant); a
     // big round plant close to the camera stays one plant.
     const int h = blob.y1 - blob.y0 + 1, w = blob.x1 - blob.x0 + 1;

@@ -203,7 +203,7 @@ class HoughDetector final : public Detector {
   void detect(const ImageView& frame, const DetectOptions& options, Detections& out) override {
     out.clear();
     const cv::Mat image = exg::wrap_color_view(frame);
-    exg::segment_vegetation(image, veg_, scratch_, veg_result_);
+    exg::segment_vegetation(image, veg_, scratch_, veg_result_, frame.format);
     out.plants = veg_result_.plants;
     if (options.want_mask && !frame.empty())
       exg::export_mask(veg_result_.mask, frame.width, frame.height, out);

@@ -96,7 +96,9 @@ Detections row_seen_by(const CameraSetup& cam, double offset_m, double slope) {
     if (!project_robot_point(cam, Vec3{x, offset_m + slope * x, 0.0}, u, v)) continue;
     if (u < 0 || u > cam.intrinsics.width_px - 1 || v < 0 || v > cam.intrinsics.height_px - 1)
       continue;
-    d.plants.push_back({u, v, 40.0});
+    // A 3 cm plant's pixel area at its depth (the navigation wants a plant's worth of area).
+    const double px_per_m = lateral_shift_px(cam, 1.0, v);
+    d.plants.push_back({u, v, M_PI * 0.03 * 0.03 * px_per_m * px_per_m});
   }
   return d;
 }

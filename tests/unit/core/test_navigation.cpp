@@ -46,7 +46,9 @@ Detections row_detections(const CameraSetup& cam, std::vector<double> laterals_m
       double u, v;
       if (!project_robot_point(cam, Vec3{sign * dist, lateral, 0.0}, u, v)) continue;
       if (u < 0 || u > 639 || v < 0 || v > 479) continue;
-      d.plants.push_back({u, v, 50.0});
+      // A 3 cm plant's pixel area at its depth (the navigation wants a plant's worth of area).
+      const double px_per_m = lateral_shift_px(cam, 1.0, v);
+      d.plants.push_back({u, v, M_PI * 0.03 * 0.03 * px_per_m * px_per_m});
     }
   return d;
 }
@@ -427,8 +429,10 @@ TEST_CASE("navigation: the shift comes at the planned halt past the last plant",
       for (double px = 0.0; px <= 3.0 + 1e-9; px += 0.1) {
         double u, v;
         if (project_robot_point(cam, Vec3{px - x, 0.0, 0.0}, u, v) && u >= 0 && u <= 639 &&
-            v >= 0 && v <= 479)
-          out.plants.push_back({u, v, 50.0});
+            v >= 0 && v <= 479) {
+          const double px_per_m = lateral_shift_px(cam, 1.0, v);  // a 3 cm plant's area
+          out.plants.push_back({u, v, M_PI * 0.03 * 0.03 * px_per_m * px_per_m});
+        }
       }
       return true;
     });
@@ -465,4 +469,96 @@ TEST_CASE("navigation: the s_curve headland finishes the sideways move before th
   CHECK(m.mean_dist_cm < 1.0);
   CHECK(m.maneuvers_m.size() == 3);
   CHECK(m.maneuver_space_m < 0.8);
+}
+
+namespace {
+
+/// Blobs at ground points (x_R along the view, y_R) of camera `cam`, each with the pixel area of
+/// `area_m2` of ground at its depth (the navigation's own area estimate).
+Detections blobs_at(const CameraSetup& cam, const std::vector<std::pair<double, double>>& xy_m,
+                    double area_m2) {
+  Detections d;
+  const double sign = cam.mount.faces_backward ? -1.0 : 1.0;
+  for (const auto& [x, y] : xy_m) {
+    double u, v;
+    if (!project_robot_point(cam, Vec3{sign * x, y, 0.0}, u, v)) continue;
+    if (u < 0 || u > 639 || v < 0 || v > 479) continue;
+    const double px_per_m = lateral_shift_px(cam, 1.0, v);
+    d.plants.push_back({u, v, area_m2 * px_per_m * px_per_m});
+  }
+  return d;
+}
+
+std::vector<std::pair<double, double>> row_points(double lateral_m) {
+  std::vector<std::pair<double, double>> p;
+  for (double x = 0.2; x <= 1.2; x += 0.1) p.push_back({x, lateral_m});
+  return p;
+}
+
+}  // namespace
+
+// worlds/stress/weeds_*.yaml: 40 weeds per m² kept windows beyond the field's last row "full"
+// and the robot entered rows of weeds. Weeds are small and scattered; a row is crops on a line.
+TEST_CASE("navigation: scattered weed-sized blobs are no row, crop-sized ones on a line are",
+          "[navigation][weeds]") {
+  const CameraSetup front = camera(false), back = camera(true);
+  // Twelve weeds inside the window (|y| < 0.125 m), not on one line; or the same count of
+  // weeds lined up on the window's centre line.
+  std::vector<std::pair<double, double>> scattered;
+  for (int i = 0; i < 12; ++i) scattered.push_back({0.25 + 0.08 * i, 0.11 * std::sin(2.3 * i)});
+  auto states_for = [&](const Detections& d) {
+    Navigation nav(test_config(), front, back);
+    NavState last = NavState::kEnterRow;
+    for (int tick = 0; tick < 10; ++tick) {
+      last = nav.update(tick * 0.05,
+                        [&](CameraId id, Detections& out) {
+                          out = id == CameraId::kFront ? d : Detections{};
+                          return true;
+                        })
+                 .state;
+    }
+    return last;
+  };
+  constexpr double kWeedM2 = 0.0003, kCropM2 = 0.003;
+  CHECK(states_for(blobs_at(front, scattered, kWeedM2)) == NavState::kEnterRow);
+  CHECK(states_for(blobs_at(front, row_points(0.0), kWeedM2)) == NavState::kEnterRow);
+  CHECK(states_for(blobs_at(front, row_points(0.0), kCropM2)) == NavState::kFollowRow);
+  // Off (row_min_area_m2 0): the weeds pass for a row, as before.
+  NavigationConfig off = test_config();
+  off.row_min_area_m2 = 0.0;
+  Navigation nav(off, front, back);
+  NavState last = NavState::kEnterRow;
+  const Detections weeds = blobs_at(front, scattered, kWeedM2);
+  for (int tick = 0; tick < 10; ++tick)
+    last = nav.update(tick * 0.05,
+                      [&](CameraId id, Detections& out) {
+                        out = id == CameraId::kFront ? weeds : Detections{};
+                        return true;
+                      })
+               .state;
+  CHECK(last == NavState::kFollowRow);
+}
+
+// worlds/stress/weeds_uniform.yaml: a fit through weeds beside a few crops pulled the window
+// (and the robot) 0.2 m off the row within a few frames.
+TEST_CASE("navigation: one frame's fit moves a followed row's window by at most row_max_step_m",
+          "[navigation][weeds]") {
+  const CameraSetup front = camera(false), back = camera(true);
+  NavigationConfig config = test_config();
+  Navigation nav(config, front, back);
+  double lateral_m = 0.0;
+  auto tick = [&](int k) {
+    return nav.update(k * 0.05, [&](CameraId id, Detections& out) {
+      out = id == CameraId::kFront ? blobs_at(front, row_points(lateral_m), 0.003) : Detections{};
+      return true;
+    });
+  };
+  int k = 0;
+  for (; k < 10; ++k) tick(k);
+  REQUIRE(nav.state() == NavState::kFollowRow);
+  CHECK(std::abs(nav.window().offset_m) < 0.005);
+  lateral_m = 0.1;  // the "row" jumps 10 cm sideways in one frame
+  const NavigationOutput out = tick(k++);
+  CHECK(out.feature_from_window);
+  CHECK(nav.window().offset_m == Approx(config.row_max_step_m).margin(0.003));
 }

@@ -315,6 +315,15 @@ TEST_CASE("run loop: strong sensor noise never makes the robot follow it out of 
   Scenario sc = test::kinematic_scenario(world, ibvs());
   sc.run.set("max_sim_time_s", 200.0);
   {
+    // The row-area evidence (row_min_area_m2, on by default) already rejects the noise: its
+    // blobs are a tenth of a plant each and scattered.
+    const RunResult with_area = run_field(sc, {}, RunControl{});
+    CHECK(with_area.stop.code != StopCode::kLeftField);
+    CHECK(with_area.stop.code != StopCode::kTimeLimit);
+  }
+  world->noise_rng.seed(7);
+  sc.navigation.set("row_min_area_m2", 0.0);
+  {
     // The failure as it is without row contrast: any crop in the window counts as the row.
     const RunResult before = run_field(sc, {}, RunControl{});
     CHECK(before.stop.code == StopCode::kLeftField);
@@ -334,5 +343,5 @@ TEST_CASE("run loop: strong sensor noise never makes the robot follow it out of 
          r.stop.code == StopCode::kRowLost));
   CHECK(world->command.v_mps == 0.0);
   CHECK(world->command.omega_radps == 0.0);
-  CHECK(world->stops == 2);  // once per run
+  CHECK(world->stops == 3);  // once per run
 }

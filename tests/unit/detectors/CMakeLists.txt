@@ -12,6 +12,7 @@ endif()
 # The shared segmentation under sensor noise, linked directly.
 if(TARGET cropnav_vegetation)
   cropnav_add_test(test_exg_noise SOURCES test_exg_noise.cpp LIBS cropnav_vegetation ${OpenCV_LIBS})
+  cropnav_add_test(test_exg_residue SOURCES test_exg_residue.cpp LIBS cropnav_vegetation ${OpenCV_LIBS})
 endif()
 
 cropnav_add_test(test_detect_cli SOURCES test_detect_cli.cpp LIBS ${OpenCV_LIBS})

@@ -25,6 +25,7 @@
 
 #include "cropnav/core/param_binding.hpp"
 #include "cropnav/core/params.hpp"
+#include "cropnav/core/row_fit.hpp"
 #include "cropnav/core/types.hpp"
 
 namespace cropnav {
@@ -85,6 +86,15 @@ struct NavigationConfig {
   // Off by default: on the default field together with the yaw-rate low-pass it lost a row
   // mid-field (not understood yet); on for noisy fields.
   double row_contrast_min = 0.0;
+  // Persistence: in follow_row past its first 1.5 m, one frame's fit moves the dead-reckoned
+  // window by at most row_max_step_m sideways (at the crops' mean x) and row_max_slope_step in
+  // slope; a larger jump is weeds or a hidden row, not the row. 0: unbounded.
+  double row_max_step_m = 0.02;
+  // Row evidence: the window's area-weighted line fit must have inliers of at least this much
+  // ground area (pixels / lateral scale², so foreshortened: a 5.5 cm crop ≈ 0.005 m²);
+  // scattered weeds and specks do not add up to it. 0: any crop counts.
+  double row_min_area_m2 = 0.004;
+  double row_max_slope_step = 0.05;
   double next_row_side = 1.0;  // +1: next row on the robot's left (+y_R); -1: right
   int min_crops_for_fit = 2;
   double fit_inlier_m = 0.05;
@@ -146,6 +156,12 @@ struct NavigationConfig {
     v.field("row_contrast_min", row_contrast_min, Unit{}, Range{0.0, 100.0},
             "window crop density over the density between the rows needed to count as a row "
             "(0: any crop counts)");
+    v.field("row_max_step_m", row_max_step_m, Unit{"m"}, Range{0.0, 1.0},
+            "follow_row: largest sideways move of the window by one frame's fit (0: unbounded)");
+    v.field("row_min_area_m2", row_min_area_m2, Unit{"m^2"}, Range{0.0, 1.0},
+            "ground area of the window fit's inliers needed to count as a row (0: any crop)");
+    v.field("row_max_slope_step", row_max_slope_step, Unit{}, Range{0.001, 2.0},
+            "follow_row: largest change of the window's slope by one frame's fit");
     v.choice("next_row_side", next_row_side, {{"left", 1.0}, {"right", -1.0}},
              "side of the next row, in the robot frame at the start");
     v.field("min_crops_for_fit", min_crops_for_fit, Unit{}, Range{2, 1000},
@@ -265,6 +281,12 @@ class Navigation {
   Selection select(CameraId camera, const Detections& detections) const;
   /// Moves the window's crops to `outside` when they do not stand out from the soil beside.
   void require_row_contrast(Selection& selection) const;
+  /// The window holds a row only when its area-weighted line fit has inliers of at least
+  /// row_min_area_m2 of (estimated) ground area; otherwise it counts as empty.
+  void require_row_area(CameraId camera, Selection& selection) const;
+  /// Area-weighted robust line through the window's crops (RowFit::ok false when too few).
+  RowFit fit_window(CameraId camera, const Selection& selection) const;
+  static double ground_area_m2(const CameraSetup& setup, const GroundCrop& crop);
   /// Outer lateral edge (from the window centre) of the soil band require_row_contrast() uses.
   double between_outer_m() const;
   bool fit_and_track(CameraId camera, const Selection& selection, NavigationOutput& out);

@@ -44,6 +44,11 @@ struct VegetationParams {
   // give one centre per horizontal band of this height instead of one for the whole blob.
   // 0 = off.
   int band_height_px = 16;
+  // Crop residue (straw: R > G > B) has a positive ExG (~ +36 when lit) and in plant-free
+  // frames Otsu splits it from the soil; a living leaf is greener than it is red. A blob whose
+  // mean R - G (8-bit levels) is above this is dropped as residue. Needs the channel order
+  // (segment_vegetation's format); 255 = off.
+  double residue_red_excess = 10.0;
   double max_blob_width_frac = 0.3;  // pieces wider than this fraction of the frame are dropped
   int max_process_width_px = 1280;   // wider frames are downscaled first (results scaled back)
 
@@ -76,6 +81,8 @@ struct VegetationParams {
             "blobs and band pieces with fewer pixels are dropped");
     v.field("band_height_px", band_height_px, Unit{"px"}, Range{0, 4096},
             "blobs taller than twice this give one centre per band of this height, 0 = off");
+    v.field("residue_red_excess", residue_red_excess, Unit{"levels"}, Range{-255.0, 255.0},
+            "blobs whose mean R - G is above this are crop residue (straw) and dropped; 255 = off");
     v.field("max_blob_width_frac", max_blob_width_frac, Unit{""}, Range{0.01, 1.0},
             "pieces wider than this fraction of the frame width are dropped");
     v.field("max_process_width_px", max_process_width_px, Unit{"px"}, Range{16, 100000},
@@ -96,7 +103,8 @@ struct Run {
 struct Blob {
   double area, sum_x, sum_y;
   int x0, x1, y0, y1;
-  bool split;  // cut into bands
+  bool split;                        // cut into bands
+  double sum_red_minus_green = 0.0;  // over the blob's pixels (8-bit levels), for the residue test
 };
 
 /// Reusable buffers, so a detector allocates nothing per frame after the first.
@@ -118,8 +126,10 @@ struct VegetationResult {
 };
 
 /// Segments a 3-channel 8-bit frame, RGB or BGR (both ExG forms are symmetric in R and B).
+/// The residue test (residue_red_excess) tells R from B by `format` (kRgb8 or kBgr8).
 void segment_vegetation(const cv::Mat& frame, const VegetationParams& params,
-                        VegetationScratch& scratch, VegetationResult& result);
+                        VegetationScratch& scratch, VegetationResult& result,
+                        PixelFormat format = PixelFormat::kRgb8);
 
 /// Wraps an ImageView in a cv::Mat header without copying. Returns an empty Mat for a view
 /// that is empty, not 3-channel, or has an impossible stride.
