@@ -64,6 +64,13 @@ constexpr double kSettleM = 1.5;  // a row's first 1.5 m at the headland speed: 
 // The row end counts as in view when the farthest crop is this share of the view short of its
 // far edge (plants are 5-15 cm apart; a third of the Husky's 0.8 m view is a few of them).
 constexpr double kRowEndInViewFraction = 0.35;
+constexpr double kCommandHistoryS = 2.0;  // commands kept to move what older frames saw
+constexpr double kStampSlackS = 1e-6;     // a frame stamped this close to now is taken now
+constexpr int kRowLeftMinCrops = 3;       // crops of the row left that place the shifted window
+constexpr double kHeadingGainPerS = 3.0;  // s_curve: yaw rate per radian of heading error
+// s_curve: the robot is on the next row (the controller takes over) within these of its line.
+constexpr double kOnLineM = 0.03;
+constexpr double kOnLineSlope = 0.05;
 // The scheme works in the rectified image (same K, no distortion): detections are undistorted
 // on the way in, so rows are straight lines and the feature is a pinhole one.
 CameraSetup assumed(CameraSetup camera, const NavigationConfig& config) {
@@ -76,6 +83,34 @@ double median(std::vector<double> values) {
   std::sort(values.begin(), values.end());
   const size_t n = values.size();
   return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+/// Moves `line` onto crops at x_R `xs` with lateral residuals `rs` from it: least squares on
+/// those near the median residual, the slope only from crops spread along the row.
+bool correct_line(const std::vector<double>& xs, const std::vector<double>& rs, int min_crops,
+                  double inlier_m, GroundWindow& line) {
+  if (static_cast<int>(xs.size()) < min_crops) return false;
+  const double mid = median(rs);
+  double n = 0, sx = 0, sr = 0, sxx = 0, sxr = 0, x_lo = 1e9, x_hi = -1e9;
+  for (size_t i = 0; i < xs.size(); ++i) {
+    if (std::abs(rs[i] - mid) > inlier_m) continue;
+    n += 1;
+    sx += xs[i];
+    sr += rs[i];
+    sxx += xs[i] * xs[i];
+    sxr += xs[i] * rs[i];
+    x_lo = std::min(x_lo, xs[i]);
+    x_hi = std::max(x_hi, xs[i]);
+  }
+  if (n < min_crops) return false;
+  double a = sr / n, b = 0.0;
+  const double var = sxx / n - (sx / n) * (sx / n);
+  if (x_hi - x_lo >= kMinSlopeSpanM && var > 1e-6) {
+    b = (sxr / n - (sx / n) * (sr / n)) / var;
+    a = sr / n - b * sx / n;
+  }
+  line.offset_m += a;
+  line.slope = std::clamp(line.slope + b, -1.0, 1.0);
+  return true;
 }
 }  // namespace
 
@@ -97,12 +132,16 @@ Navigation::Selection Navigation::select(CameraId camera, const Detections& dete
   const CameraSetup& setup = assumed_camera(camera);
   Selection sel;
   sel.plants = static_cast<int>(detections.plants.size());
+  // A frame taken before now (image latency) saw the ground from where the robot was then.
+  if (std::isfinite(detections.stamp_s) && detections.stamp_s < last_stamp_s_ - kStampSlackS)
+    sel.since_frame = motion_since(detections.stamp_s);
   const CameraIntrinsics& lens = camera == CameraId::kFront ? front_lens_ : back_lens_;
   for (const PlantDetection& p : detections.plants) {
     double u_px = p.u_px, v_px = p.v_px;
     if (lens.distorted() && !undistort_pixel(lens, p.u_px, p.v_px, u_px, v_px)) continue;
     Vec3 g;
     if (!pixel_to_ground(setup, u_px, v_px, g)) continue;  // above the horizon
+    sel.since_frame.to_now(g.x, g.y);
     const GroundCrop crop{u_px, v_px, g.x, g.y, p.area_px};
     const double lateral_m = std::abs(window_.lateral_of(g.x, g.y));
     if (lateral_m <= 0.5 * config_.window_width_m) {
@@ -176,9 +215,11 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
   Vec3 g0, g1;
   if (x_hi - x_lo >= kMinSlopeSpanM && fit.inlier_count >= 3 && fit.v_max_px - fit.v_min_px > 1.0 &&
       pixel_to_ground(setup, fit.u_at(fit.v_max_px), fit.v_max_px, g0) &&
-      pixel_to_ground(setup, fit.u_at(fit.v_min_px), fit.v_min_px, g1) &&
-      std::abs(g1.x - g0.x) > 1e-6) {
-    window_.slope = std::clamp((g1.y - g0.y) / (g1.x - g0.x), -1.0, 1.0);
+      pixel_to_ground(setup, fit.u_at(fit.v_min_px), fit.v_min_px, g1)) {
+    sel.since_frame.to_now(g0.x, g0.y);
+    sel.since_frame.to_now(g1.x, g1.y);
+    if (std::abs(g1.x - g0.x) > 1e-6)
+      window_.slope = std::clamp((g1.y - g0.y) / (g1.x - g0.x), -1.0, 1.0);
   }
   double mx = 0.0, my = 0.0;
   int n = 0;
@@ -217,8 +258,39 @@ bool Navigation::window_feature(CameraId camera, NavigationOutput& out) const {
   return true;
 }
 
-void Navigation::on_command(const VelocityCommand& command, double dt_s) {
+void Navigation::Motion::to_now(double& x, double& y) const {
+  if (x_m == 0.0 && y_m == 0.0 && yaw_rad == 0.0) return;
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  const double dx = x - x_m, dy = y - y_m;
+  x = c * dx + s * dy;
+  y = -s * dx + c * dy;
+}
+
+Navigation::Motion Navigation::motion_since(double since_s) const {
+  // The commands sent between the frame's stamp and this update, integrated as arcs.
+  Motion m;
+  for (const SentCommand& c : sent_) {
+    const double from_s = std::max(c.t_s, since_s);
+    const double to_s = std::min(c.t_s + c.dt_s, last_stamp_s_);
+    if (to_s <= from_s) continue;
+    const double d_s = to_s - from_s;
+    const double dyaw = c.omega_radps * d_s;
+    m.x_m += c.v_mps * d_s * std::cos(m.yaw_rad + 0.5 * dyaw);
+    m.y_m += c.v_mps * d_s * std::sin(m.yaw_rad + 0.5 * dyaw);
+    m.yaw_rad += dyaw;
+  }
+  return m;
+}
+
+void Navigation::on_command(const VelocityCommand& command, double dt_s, double stamp_s) {
   dead_reckoning_ = true;
+  if (std::isfinite(command.v_mps) && std::isfinite(command.omega_radps) && dt_s > 0.0) {
+    const double t_s = std::isfinite(stamp_s) ? stamp_s : last_stamp_s_;
+    sent_.push_back(SentCommand{t_s, dt_s, command.v_mps, command.omega_radps});
+    // Frames older than a second are no observation anyway (run.frame_max_age_s).
+    while (!sent_.empty() && sent_.front().t_s + sent_.front().dt_s < t_s - kCommandHistoryS)
+      sent_.pop_front();
+  }
   if (std::isfinite(command.v_mps)) {
     speed_now_mps_ = std::abs(command.v_mps);
     v_now_mps_ = command.v_mps;
@@ -252,24 +324,77 @@ void Navigation::on_command(const VelocityCommand& command, double dt_s) {
   anchor_x_m_ = ax;
 }
 
-void Navigation::s_curve_steering(bool fitted, NavigationOutput& out) {
+void Navigation::s_curve_steering(const Selection& sel, bool fitted, NavigationOutput& out) {
   GroundWindow line = window_;
   if (state_ == NavState::kExitRow) {
+    entry_on_line_ = false;
     // The sideways move on the way out starts just before the last plant: the robot's centre
     // passes it within a few centimetres, and the rest of the row is behind.
     if (row_end_known_ && distance_past_row_end_m() >= -config_.exit_shift_lead_m)
       exit_shift_started_ = true;
     if (!exit_shift_started_) return;
+    // The row fit keeps the slope below three crops; wheels slipping on the turn (low friction)
+    // then left the dead-reckoned slope 0.25 rad off and the S crossed its line turned. Two
+    // crops spread along the row give the row's direction as the camera sees it.
+    std::vector<double> xs, rs;
+    for (const GroundCrop& c : sel.inside) {
+      xs.push_back(c.x_m);
+      rs.push_back(window_.lateral_of(c.x_m, c.y_m));
+    }
+    if (xs.size() < 3) correct_line(xs, rs, 2, config_.fit_inlier_m, window_);
+    line = window_;
     line.offset_m += config_.next_row_side * config_.exit_shift_share * row_spacing_for_shift_m() *
                      std::sqrt(1.0 + line.slope * line.slope);
-  } else if (state_ != NavState::kEnterRow || fitted || rows_followed_ == 0) {
-    return;  // following, or the next row's crops in view: the controller servos on them
+  } else if (entry_on_line_ && (state_ == NavState::kEnterRow || state_ == NavState::kFollowRow)) {
+    // Before the next row is in view the row just left still is: the window is placed one
+    // spacing beside it, as the camera sees it now, not where the commands say (wheels slip:
+    // on low-friction patches dead reckoning put the window on the row just left).
+    if (!fitted && state_ == NavState::kEnterRow &&
+        (!config_.estimate_row_spacing || spacing_frames_ >= 5))
+      track_row_left(sel);
+    line = window_;
+    // Once the next row is fitted the window is that row as the camera sees it: the S goes on
+    // onto it until the robot is on it, then the controller takes over. Handing over at the
+    // first fit, with the move unfinished (slip, 150 ms of latency), the controller swung the
+    // robot across the row (tiny field: 0.3 m off, overshoot to 0.17 m the other side).
+    const double e_m = -line.offset_m / std::sqrt(1.0 + line.slope * line.slope);
+    const bool on_line = fitted && std::abs(e_m) < kOnLineM && std::abs(line.slope) < kOnLineSlope;
+    if (on_line || (state_ == NavState::kFollowRow && follow_distance_m_ > kSettleM)) {
+      entry_on_line_ = false;
+      out.reset_controller = true;
+      return;
+    }
+  } else {
+    return;  // following, or no row left yet: the controller servos
   }
   out.servo = false;
   // Still rolling the old way after the shift: hold the heading until the reversal (steering
-  // for the new direction now would move the robot away from the line).
+  // for the new direction now would move the robot away from the line; going on with the S on
+  // the way out instead made ω swing while the speed fell, 0.81 cm on the latency field).
   const bool braking = v_now_mps_ * direction_ < 0.0;
   out.omega_radps = braking ? 0.0 : headland_omega(line, direction_, speed_now_mps_);
+}
+
+bool Navigation::track_row_left(const Selection& sel) {
+  // The row just left, one spacing back from the window on the far side from the next row.
+  const double norm = std::sqrt(1.0 + window_.slope * window_.slope);
+  const double spacing_m = row_spacing_for_shift_m();
+  const double back_m = config_.next_row_side * spacing_m * norm;
+  GroundWindow left = window_;
+  left.offset_m -= back_m;
+  std::vector<double> xs, rs;
+  for (const GroundCrop& c : sel.outside) {
+    const double r = left.lateral_of(c.x_m, c.y_m);
+    if (std::abs(r) <= 0.5 * config_.window_width_m) {
+      xs.push_back(c.x_m);
+      rs.push_back(r);
+    }
+  }
+  if (!correct_line(xs, rs, kRowLeftMinCrops, config_.fit_inlier_m, left)) return false;
+  window_.slope = left.slope;
+  window_.offset_m =
+      left.offset_m + config_.next_row_side * spacing_m * std::sqrt(1.0 + left.slope * left.slope);
+  return true;
 }
 
 bool Navigation::nearest_row_beside(const Selection& sel, double max_side_m, double& side_m) const {
@@ -349,40 +474,47 @@ double Navigation::speed_mps(const Selection& sel) const {
 double Navigation::headland_omega(const GroundWindow& line, double direction,
                                   double speed_mps) const {
   const double norm = std::sqrt(1.0 + line.slope * line.slope);
-  // Robot from the line (+ on the line's left) and its axis against the line's direction,
-  // predicted turn_lag_s ahead with the last command: the yaw rate only ramps at the robot's
-  // yaw acceleration and the body follows late, so turning back when the heading is right
-  // now overshot it by ~0.15 rad in the simulator.
+  // Robot from the line (+ on the line's left) and its axis against the line's direction; the
+  // lateral distance predicted turn_lag_s ahead (the yaw rate ramps at the robot's yaw
+  // acceleration and the body follows late: the turn back onto the line must start early).
   const double lag_s = config_.turn_lag_s;
-  const double psi_now_rad = -std::atan(line.slope);
+  const double psi_rad = -std::atan(line.slope);
   const double e_m = -line.offset_m / norm +
-                     v_now_mps_ * lag_s * std::sin(psi_now_rad + 0.5 * omega_now_radps_ * lag_s);
-  const double psi_rad = psi_now_rad + omega_now_radps_ * lag_s;
+                     v_now_mps_ * lag_s * std::sin(psi_rad + 0.5 * omega_now_radps_ * lag_s);
   // Switching curve of a curvature-limited S: at distance |e| the heading from which one arc of
   // radius R ends aligned on the line satisfies 1 - cos ψ = |e|/R. Farther out the robot turns
   // at the curvature limit until it meets this heading, then rides the arc in.
   const double radius_m = 1.0 / config_.headland_curvature_per_m;
-  const auto heading_for = [radius_m](double d_m) {
-    return std::acos(1.0 - std::min(d_m, radius_m) / radius_m);
-  };
   // Near the line the curve's slope is infinite: linear there, so dead-reckoning noise does not
   // flip the heading from side to side.
   constexpr double kLinearM = 0.02, kMaxHeadingRad = 1.0;
-  const double abs_e = std::abs(e_m);
-  const double phi =
-      std::min(kMaxHeadingRad,
-               abs_e < kLinearM ? heading_for(kLinearM) * abs_e / kLinearM : heading_for(abs_e));
   // ė = v·sin ψ: towards the line is the heading's sign against e's, flipped when reversing.
-  const double psi_target_rad = -direction * (e_m >= 0.0 ? 1.0 : -1.0) * phi;
-  // Heading error to curvature over a short distance; the limit is the robot's (the limiter
-  // applies max_curvature_per_m anyway).
-  constexpr double kHeadingLengthM = 0.05;
+  const auto target_rad = [&](double e) {
+    const auto heading_for = [radius_m](double d_m) {
+      return std::acos(1.0 - std::min(d_m, radius_m) / radius_m);
+    };
+    const double abs_e = std::abs(e);
+    const double phi =
+        std::min(kMaxHeadingRad,
+                 abs_e < kLinearM ? heading_for(kLinearM) * abs_e / kLinearM : heading_for(abs_e));
+    return -direction * (e >= 0.0 ? 1.0 : -1.0) * phi;
+  };
+  const double psi_target_rad = target_rad(e_m);
+  // The target heading moves as the robot closes in (on the curve: the arc's yaw rate, v/R):
+  // fed forward, so a moderate gain on the heading error suffices. A high gain against the
+  // heading predicted with the last command (the former law) fed each command back into the
+  // next one: ω chattered between the limits, and the S depended on the loop's timing (a
+  // recorded run played into `cropnav drive` departed by 0.5 rad/s).
+  const double v_mps = direction * speed_mps;
+  constexpr double kDe = 1e-3;
+  const double dtarget_de = (target_rad(e_m + kDe) - target_rad(e_m - kDe)) / (2.0 * kDe);
+  const double omega_ff = dtarget_de * v_mps * std::sin(psi_rad);
   const double kappa_max = config_.max_curvature_per_m > 0.0
                                ? config_.max_curvature_per_m
                                : 2.0 * config_.headland_curvature_per_m;
-  const double kappa =
-      std::clamp((psi_target_rad - psi_rad) / kHeadingLengthM, -kappa_max, kappa_max);
-  return kappa * speed_mps;
+  const double omega_max = kappa_max * speed_mps;
+  return std::clamp(omega_ff + kHeadingGainPerS * (psi_target_rad - psi_rad), -omega_max,
+                    omega_max);
 }
 
 bool Navigation::resume_after_gap(double stamp_s, const DetectionSource& detect, Selection& sel,
@@ -399,6 +531,7 @@ bool Navigation::resume_after_gap(double stamp_s, const DetectionSource& detect,
              "row seen again by the " + std::string(to_string(camera_)) + " camera: it was a gap");
   --rows_followed_;
   exit_shift_started_ = false;
+  entry_on_line_ = false;
   sel = std::move(sel2);
   empty_frames_ = 0;
   out.reset_controller = true;
@@ -424,6 +557,7 @@ void Navigation::leave_row(double stamp_s, const DetectionSource& detect, const 
   }
   direction_ = -direction_;
   exit_shift_started_ = false;
+  entry_on_line_ = config_.s_curve_headland;
   blind_distance_m_ = 0.0;
   enter_frames_ = 0;
   empty_frames_ = 0;
@@ -612,7 +746,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
                                   : 0.0;
     out.omega_radps = config_.heading_gain_per_s * (std::atan(window_.slope) + target_rad);
   }
-  if (config_.s_curve_headland && dead_reckoning_) s_curve_steering(fitted, out);
+  if (config_.s_curve_headland && dead_reckoning_) s_curve_steering(sel, fitted, out);
   if (config_.estimate_row_spacing && state_ == NavState::kFollowRow) observe_neighbours(sel);
   return out;
 }

@@ -174,6 +174,8 @@ class RunLoop {
     options.want_mask = std::any_of(observers_.begin(), observers_.end(),
                                     [](const RunObserver* o) { return o->wants_frames(); });
     detector_.detect(frame, options, out);
+    // The navigation moves what the frame saw by the commands sent since it was taken.
+    out.stamp_s = last.stamp_s;
     if (options.want_mask)
       for (RunObserver* observer : observers_)
         if (observer->wants_frames()) observer->on_frame(camera, frame, out);
@@ -234,7 +236,7 @@ class RunLoop {
     result_.record.samples.push_back(sample);
     notify_tick(t_s, o, command, false);
     // After the observers: they draw the window the navigation used this tick.
-    nav_.on_command(command, dt_s_);
+    nav_.on_command(command, dt_s_, t_s);
 
     if (field_.valid() && std::isfinite(sample.x_m) &&
         field_.outside_by(sample.x_m, sample.y_m) > margin_m_) {

@@ -138,7 +138,10 @@ TEST_CASE("a recorded run played into cropnav drive gives the simulated commands
   // When the bag ends the images stop: image_lost_timeout_s ends the drive 1 s later.
   Child drive(
       {CROPNAV_BIN, "drive", dir + "/sim/config.yaml", "--out", dir + "/drive", "--set",
-       "backend.params.startup_timeout_s=30", "--set", "backend.params.image_lost_timeout_s=1.0"},
+       "backend.params.startup_timeout_s=30", "--set", "backend.params.image_lost_timeout_s=1.0",
+       // The recorded run's 12 s limit stopped the drive as the bag ended: its zero command came
+       // within 0.1 s of the last frame and was compared with the run's last (turning) command.
+       "--set", "run.max_sim_time_s=60"},
       [&] {
         auto env = master.env();
         env.push_back(std::string("CROPNAV_PLUGIN_PATH=") + CROPNAV_PLUGIN_DIR);

@@ -466,3 +466,95 @@ TEST_CASE("navigation: the s_curve headland finishes the sideways move before th
   CHECK(m.maneuvers_m.size() == 3);
   CHECK(m.maneuver_space_m < 0.8);
 }
+
+TEST_CASE("navigation: a frame 150 ms old is moved by the commands sent since it was taken",
+          "[navigation][latency]") {
+  // The s_curve headland steers on the window line: with 150 ms of image latency and the robot
+  // turning at 0.4 rad/s, a window placed where the old frame saw the row was 0.06 rad and
+  // ~2 cm off the row, and the S missed its line (tiny field, latency + drops: 2 of 3 rows).
+  // Row: the world line y = 0; the robot starts 5 cm right of it and turns left.
+  const CameraSetup front = camera(false), back = camera(true);
+  const double dt = 0.05, latency_s = 0.15, v_mps = 0.5, omega_radps = 0.4;
+  auto run = [&](bool stamped, double& slope_error, double& offset_error_m) {
+    Navigation nav(test_config(), front, back);
+    struct Pose {
+      double x, y, yaw;
+    };
+    std::vector<Pose> poses{{0.0, -0.05, 0.0}};  // poses[k]: at t = k·dt
+    const int frame_lag = static_cast<int>(std::lround(latency_s / dt));
+    slope_error = offset_error_m = 0.0;
+    for (int k = 0; k < 30; ++k) {
+      const Pose seen = poses[std::max(0, k - frame_lag)];
+      nav.update(k * dt, [&](CameraId id, Detections& out) {
+        out.clear();
+        const CameraSetup& cam = id == CameraId::kFront ? front : back;
+        for (double xw = -2.0; xw <= 4.0; xw += 0.1) {
+          // The plant in the robot frame of the pose the frame was taken at.
+          const double c = std::cos(seen.yaw), s = std::sin(seen.yaw);
+          const double xr = c * (xw - seen.x) + s * (0.0 - seen.y);
+          const double yr = -s * (xw - seen.x) + c * (0.0 - seen.y);
+          double u, v;
+          if (project_robot_point(cam, Vec3{xr, yr, 0.0}, u, v) && u >= 0 && u <= 639 && v >= 0 &&
+              v <= 479)
+            out.plants.push_back({u, v, 50.0});
+        }
+        if (stamped) out.stamp_s = std::max(0, k - frame_lag) * dt;
+        return true;
+      });
+      const Pose now = poses.back();
+      // Once the first frames have been moved by commands (the history covers the latency).
+      if (k > frame_lag + 3) {
+        slope_error = std::max(slope_error, std::abs(nav.window().slope + std::tan(now.yaw)));
+        offset_error_m =
+            std::max(offset_error_m, std::abs(nav.window().offset_m + now.y / std::cos(now.yaw)));
+      }
+      nav.on_command(VelocityCommand{v_mps, omega_radps}, dt, k * dt);
+      const double dyaw = omega_radps * dt;
+      poses.push_back({now.x + v_mps * dt * std::cos(now.yaw + 0.5 * dyaw),
+                       now.y + v_mps * dt * std::sin(now.yaw + 0.5 * dyaw), now.yaw + dyaw});
+    }
+  };
+  double slope_stamped, offset_stamped, slope_unstamped, offset_unstamped;
+  run(true, slope_stamped, offset_stamped);
+  run(false, slope_unstamped, offset_unstamped);
+  INFO("stamped: slope " << slope_stamped << ", offset " << offset_stamped
+                         << " m; unstamped: slope " << slope_unstamped << ", offset "
+                         << offset_unstamped << " m");
+  CHECK(slope_unstamped > 0.04);  // the old frame's view: ω·latency = 0.06 rad
+  CHECK(slope_stamped < 0.01);
+  CHECK(offset_stamped < 0.005);
+  CHECK(offset_stamped < 0.5 * offset_unstamped);
+}
+
+TEST_CASE(
+    "navigation: s_curve places the shifted window beside the row left, as the camera sees it",
+    "[navigation][s_curve]") {
+  // On low-friction patches the wheels slip: dead reckoning of the commands put the shifted
+  // window onto the row just left and the robot followed that row again (tiny field, 2 of 3
+  // rows). The camera still sees the row left after the shift: the window goes one spacing
+  // beside it.
+  const CameraSetup front = camera(false), back = camera(true);
+  NavigationConfig config = test_config();
+  config.s_curve_headland = true;
+  config.headland_max_m = 50.0;
+  Navigation nav(config, front, back);
+  const double dt = 0.05;
+  int tick = 0;
+  auto step = [&](std::vector<double> f, std::vector<double> b, double v_mps) {
+    nav.update(tick++ * dt, [&](CameraId id, Detections& out) {
+      out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b);
+      return true;
+    });
+    nav.on_command(VelocityCommand{v_mps, 0.0}, dt);  // straight: dead reckoning says no slip
+  };
+  for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);  // following row 1
+  for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);     // front past the row end: exit_row
+  REQUIRE(nav.state() == NavState::kExitRow);
+  for (int i = 0; i < 60 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
+  REQUIRE(nav.state() == NavState::kEnterRow);
+  CHECK(nav.window().offset_m == Approx(0.5).margin(0.01));  // dead reckoning alone
+  // The robot slipped 8 cm towards the next row: the back camera sees the row left at -0.08.
+  step({}, {-0.08}, -0.5);
+  CHECK(nav.window().offset_m == Approx(0.42).margin(0.01));
+  CHECK(nav.window().slope == Approx(0.0).margin(0.01));
+}

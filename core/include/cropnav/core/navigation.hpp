@@ -18,7 +18,9 @@
 // Its image footprint is the design's Δu = f_x·δ·(sin ρ + y cos ρ)/t_z.
 #pragma once
 
+#include <deque>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,18 +70,19 @@ struct NavigationConfig {
   double exit_turn_rad = 0.0;
   // Headland path: `s_curve` makes exit_shift_share of the sideways move on the way out (a
   // curvature-limited S onto a line beside the row, from exit_shift_lead_m before its last
-  // plant), the rest after the reversal, both steered geometrically on the dead-reckoned line;
+  // plant), the rest after the reversal, both steered geometrically on the window line;
   // `reverse` (the paper's) waits for the reversal and servos on the window line. Doing the
   // whole 0.5 m after the reversal at 1.5/m needs ~1 m of travel: the robot reached the next
   // row with the move unfinished whenever the halt came less than ~1.2 m past the row end.
-  // Off by default: with exit_overshoot_m 1.0 it needs 0.82 m of headland on the paper field,
-  // but loses a row of the tiny field with 150 ms latency + 20 % drops and with low-friction
-  // patches (core/NAVIGATION.md).
+  // Off by default (use it with exit_overshoot_m 1.0: 0.83 m of headland on the paper field):
+  // latency and slip no longer throw it off (core/NAVIGATION.md), but `cropnav drive` on a
+  // recorded run matches the simulated commands within tolerance on only ~90 % of the Twists
+  // (the test asks for 90 %): its ω ramps make a one-tick timing offset count.
   bool s_curve_headland = false;
   double exit_shift_share = 0.5;
   double exit_shift_lead_m = 0.15;
   double headland_curvature_per_m = 1.2;  // the S's arcs; below max_curvature_per_m for margin
-  double turn_lag_s = 0.25;               // the S steers on the pose predicted this far ahead
+  double turn_lag_s = 0.25;               // the S turns back this far ahead of its line
   // Row evidence must look like a row: the window's crops per metre of width at least this many
   // times those in the soil between the rows beside it. Noise is spread evenly; a row is not.
   // Off by default: on the default field together with the yaw-rate low-pass it lost a row
@@ -141,8 +144,8 @@ struct NavigationConfig {
     v.field("headland_curvature_per_m", headland_curvature_per_m, Unit{"1/m"}, Range{0.1, 10.0},
             "s_curve: curvature of the planned arcs (keep it below max_curvature_per_m)");
     v.field("turn_lag_s", turn_lag_s, Unit{"s"}, Range{0.0, 2.0},
-            "s_curve: the headland steering works on the pose predicted this far ahead with the "
-            "last command (yaw-rate ramp and the body's response)");
+            "s_curve: the headland steering works on the lateral distance predicted this far "
+            "ahead (yaw-rate ramp and the body's response)");
     v.field("row_contrast_min", row_contrast_min, Unit{}, Range{0.0, 100.0},
             "window crop density over the density between the rows needed to count as a row "
             "(0: any crop counts)");
@@ -221,10 +224,13 @@ class Navigation {
   /// secondary one only when the primary's window has been empty long enough).
   NavigationOutput update(double stamp_s, const DetectionSource& detect);
 
-  /// The command sent for the next dt_s: moves the window with the robot (dead reckoning), so a
-  /// window with no crops in it keeps pointing at the same ground. Optional: without it the
-  /// window stays fixed in R between frames with crops.
-  void on_command(const VelocityCommand& command, double dt_s);
+  /// The command sent at stamp_s (default: the last update's stamp) for the next dt_s: moves the
+  /// window with the robot (dead reckoning), so a window with no crops in it keeps pointing at
+  /// the same ground; and what a frame stamped before now saw is moved by the commands sent
+  /// since its stamp (Detections::stamp_s). Optional: without it the window stays fixed in R
+  /// between frames with crops.
+  void on_command(const VelocityCommand& command, double dt_s,
+                  double stamp_s = std::numeric_limits<double>::quiet_NaN());
 
   /// Travel (commanded, dead reckoning) since the window last held a row.
   double distance_without_row_m() const { return distance_without_row_m_; }
@@ -256,13 +262,22 @@ class Navigation {
   struct GroundCrop {
     double u_px, v_px, x_m, y_m, area_px;
   };
+  /// Pose of the robot now in its frame at an earlier time (dead reckoning of the commands).
+  struct Motion {
+    double x_m = 0.0, y_m = 0.0, yaw_rad = 0.0;
+    /// A ground point in the earlier frame, seen from the robot now.
+    void to_now(double& x_m_io, double& y_m_io) const;
+  };
   struct Selection {
+    Motion since_frame;  // the robot's motion since the frame was taken
     std::vector<GroundCrop> inside;
     std::vector<GroundCrop> outside;
     int plants = 0;
     int between = 0;  // crops in the soil between this row and its neighbours
   };
   Selection select(CameraId camera, const Detections& detections) const;
+  /// The robot's motion from since_s up to the current update (commands sent in between).
+  Motion motion_since(double since_s) const;
   /// Moves the window's crops to `outside` when they do not stand out from the soil beside.
   void require_row_contrast(Selection& selection) const;
   /// Outer lateral edge (from the window centre) of the soil band require_row_contrast() uses.
@@ -287,7 +302,10 @@ class Navigation {
   double headland_omega(const GroundWindow& line, double direction, double speed_mps) const;
   /// s_curve headland: geometric steering past the row end (onto the line beside it) and in
   /// enter_row before the next row's crops are fitted (onto the window line).
-  void s_curve_steering(bool fitted, NavigationOutput& out);
+  void s_curve_steering(const Selection& selection, bool fitted, NavigationOutput& out);
+  /// s_curve headland, enter_row: crops of the row just left (one spacing back from the window)
+  /// move the window to one spacing beside them; false when too few are seen.
+  bool track_row_left(const Selection& selection);
   /// The camera we left sees the row again: back to follow_row with it (it was a gap).
   bool resume_after_gap(double stamp_s, const DetectionSource& detect, Selection& sel,
                         NavigationOutput& out);
@@ -314,8 +332,13 @@ class Navigation {
   double v_now_mps_ = 0.0;           // signed v of the last command
   double omega_now_radps_ = 0.0;     // ω of the last command
   bool exit_shift_started_ = false;  // s_curve: the sideways move on the way out has begun
+  bool entry_on_line_ = false;       // s_curve: steering onto the next row, not yet on it
   bool dead_reckoning_ = false;      // on_command() was called: distances come from the commands
-  double follow_distance_m_ = 0.0;   // travelled in the current follow_row segment
+  struct SentCommand {
+    double t_s, dt_s, v_mps, omega_radps;
+  };
+  std::deque<SentCommand> sent_;    // the last second's commands, for frames older than now
+  double follow_distance_m_ = 0.0;  // travelled in the current follow_row segment
   double distance_without_row_m_ = 0.0;
   int rows_followed_ = 0;
   bool finished_field_ = false;

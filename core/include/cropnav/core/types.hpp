@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -143,7 +144,11 @@ struct Detections {
   std::vector<std::uint8_t> mask;
   int mask_width = 0;
   int mask_height = 0;
+  // Capture time of the frame (backend clock), set by the run loop; NaN: taken now. The
+  // navigation moves what an older frame saw by the commands sent since (image latency).
+  double stamp_s = std::numeric_limits<double>::quiet_NaN();
   void clear() {
+    stamp_s = std::numeric_limits<double>::quiet_NaN();
     plants.clear();
     rows.clear();
     tracked_row = -1;
