@@ -326,6 +326,17 @@ void Navigation::note_row_end(const Selection& sel, bool only_if_farther) {
   row_end_known_ = true;
 }
 
+bool Navigation::drove_past_row_end() const {
+  if (!dead_reckoning_ || !row_end_known_) return false;
+  double near_x, far_x;
+  view_extent(camera_, near_x, far_x);
+  // The last plant left through the near edge (within a quarter of the view: plants at the
+  // image border are cut and missed); one that vanished mid-view means the row was lost
+  // (black frames, the robot swerving off).
+  const double view_m = std::abs(far_x - near_x);
+  return direction_ * row_end_x_m_ < direction_ * near_x + 0.25 * view_m;
+}
+
 double Navigation::stopping_distance_m() const {
   const double v = speed_now_mps_;
   return v * config_.frame_latency_s + v * v / (2.0 * config_.braking_decel_mps2);
@@ -524,6 +535,9 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
         if (exit_shift_started_ && resume_after_gap(stamp_s, detect, sel, out)) break;
       }
       if (empty_frames_ < switch_frames) break;
+      // With dead reckoning the planned halt decides (above): an empty window this early may
+      // be missing plants or a gap, which the camera we left can only tell farther on.
+      if (state_ == NavState::kExitRow && dead_reckoning_ && row_end_known_) break;
       if (state_ == NavState::kExitRow) {
         leave_row(stamp_s, detect, primary, sel, out, "both cameras empty");
         break;
@@ -554,6 +568,20 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
         transition(stamp_s, NavState::kEnterRow, what.str());
         blind_distance_m_ += follow_distance_m_;
         enter_frames_ = 0;
+        empty_frames_ = 0;
+        out.reset_controller = true;
+      } else if (drove_past_row_end()) {
+        // Neither window holds a plant, but the last one left the view through its near edge:
+        // the robot drove past it (missing plants at the row end, a gap longer than what the
+        // other camera sees). The row end or a gap, not a lost row: exit_row decides at the
+        // planned halt, asking the camera we left (it sees the row again after a gap).
+        ++rows_followed_;
+        camera_ = secondary;
+        std::ostringstream what;
+        what << "end of row " << rows_followed_ << " or a gap: both windows empty, the last plant "
+             << distance_past_row_end_m() << " m behind";
+        transition(stamp_s, NavState::kExitRow, what.str());
+        sel = std::move(sel2);
         empty_frames_ = 0;
         out.reset_controller = true;
       } else {
@@ -604,7 +632,10 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
   using Steering = NavigationConfig::ExitSteering;
   out.servo = out.has_feature && (!exiting || config_.exit_steering == Steering::kServo);
 
-  if (exiting && config_.exit_steering == Steering::kHeading && out.crops_in_window >= 2) {
+  // Without crops the window is the dead-reckoned row line: holding the heading on it keeps
+  // the robot on the row through a gap.
+  if (exiting && config_.exit_steering == Steering::kHeading &&
+      (out.crops_in_window >= 2 || dead_reckoning_)) {
     // The window's slope is the row's direction in R: turn to make it zero.
     // Past the last plant the robot may turn away from the next row (see exit_turn_rad).
     const double target_rad = distance_past_row_end_m() > 0.0 && row_end_known_

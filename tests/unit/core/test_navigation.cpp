@@ -391,7 +391,9 @@ TEST_CASE("navigation: the next-row search counts progress along the row axis",
   for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);  // following row 1
   for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);     // front past the row end: exit_row
   REQUIRE(nav.state() == NavState::kExitRow);
-  for (int i = 0; i < 60 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
+  // The shift comes at the planned halt, exit_overshoot_m past the last plant (an empty
+  // window earlier is no longer taken for the row end: it may be a gap).
+  for (int i = 0; i < 100 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
   REQUIRE(nav.state() == NavState::kEnterRow);
   // 1.5 m still forward (away from the next row, which lies behind): no progress.
   for (int i = 0; i < 60; ++i) step({}, {}, 0.5);
@@ -465,4 +467,85 @@ TEST_CASE("navigation: the s_curve headland finishes the sideways move before th
   CHECK(m.mean_dist_cm < 1.0);
   CHECK(m.maneuvers_m.size() == 3);
   CHECK(m.maneuver_space_m < 0.8);
+}
+
+namespace {
+
+/// Replaces the kinematic world's rows by arcs of radius_m (row r translated by r·0.5 m in y,
+/// as the simulator's arc field), a plant every 0.15 m along x, and starts the robot on row 0.
+void bend_rows(test::KinematicWorld& world, double length_m, double radius_m) {
+  const double half = 0.5 * length_m;
+  auto offset = [&](double x) {
+    return std::sqrt(radius_m * radius_m - half * half) -
+           std::sqrt(radius_m * radius_m - (x - half) * (x - half));
+  };
+  const int rows = static_cast<int>(world.truth.rows.size());
+  world.truth.rows.clear();
+  world.truth.plants.clear();
+  for (int r = 0; r < rows; ++r) {
+    GroundTruthRow row;
+    for (double x = 0.0; x <= length_m + 1e-9; x += 0.15) {
+      row.x_m.push_back(x);
+      row.y_m.push_back(offset(x) + 0.5 * r);
+      world.truth.plants.push_back({x, offset(x) + 0.5 * r, 0.03, r});
+    }
+    world.truth.rows.push_back(row);
+  }
+  const double start_slope = (offset(1e-3) - offset(0.0)) / 1e-3;
+  world.start = Pose2{-0.6, 0.03 - 0.6 * start_slope, std::atan(start_slope)};
+}
+
+}  // namespace
+
+TEST_CASE("navigation: missing plants at the row end are the row end, not a lost row",
+          "[navigation][row_end]") {
+  // 40 % missing plants (worlds/stress/missing_plants.yaml, Husky): at the end of a row the
+  // other camera's window held fewer than the 2 crops a fit needs, so the scheme stopped
+  // "lost the row" with 3 rows to go. The last plant had left the view through its near edge:
+  // the robot drove past it, which is a row end (or a gap), not a lost row.
+  const RunResult result = kinematic_run(2, 4.0, 0.5, [](KinematicWorldEdit& e) {
+    auto& plants = e.world.truth.plants;
+    // Row 0 thins out to a plant every 0.9 m over its last 1.6 m: no camera sees two of them.
+    plants.erase(std::remove_if(plants.begin(), plants.end(),
+                                [](const GroundTruthPlant& p) {
+                                  const long i = std::lround(p.x_m / 0.15);
+                                  return p.row == 0 && p.x_m > 2.4 && i % 6 != 0;
+                                }),
+                 plants.end());
+  });
+  const std::string log = event_log(result);
+  INFO(log);
+  CHECK(log.find("both windows empty") != std::string::npos);
+  CHECK(result.stop.code == StopCode::kFieldDone);
+  CHECK(result.metrics.completed);
+  CHECK(result.metrics.rows_visited == 2);
+}
+
+TEST_CASE("navigation: a window emptied mid-view is still a lost row", "[navigation][row_end]") {
+  // The row-end rule above must not turn a row that vanishes from the middle of the view
+  // (black frames, the robot swerving off) into a row end: with plants ahead and none seen,
+  // the scheme stops "lost the row".
+  const RunResult result = kinematic_run(2, 6.0, 0.5, [](KinematicWorldEdit& e) {
+    e.world.on_step = [w = &e.world](double t_s) {
+      if (t_s > 6.0) w->truth.plants.clear();  // the detector sees nothing from 6 s on
+    };
+  });
+  INFO(event_log(result));
+  CHECK(result.stop.code == StopCode::kRowLost);
+}
+
+TEST_CASE("navigation: rows on a 10 m arc, every row and a clean finish", "[navigation][row_end]") {
+  // worlds/stress/arc.yaml: at the end of the second row the other camera's straight window
+  // missed the bending row ("lost the row", 2 of 4 rows); after the last row the straight
+  // shifted window met the bending last row 2-3 m on and took it for a new one. The window
+  // now turns with the row's curvature, measured while following, whenever it holds no crops.
+  const RunResult result =
+      kinematic_run(3, 6.0, 0.5, [](KinematicWorldEdit& e) { bend_rows(e.world, 6.0, 10.0); });
+  INFO(event_log(result));
+  CHECK(result.stop.code == StopCode::kFieldDone);
+  CHECK(result.metrics.completed);
+  CHECK(result.metrics.rows_visited == 3);
+  CHECK(result.metrics.mean_dist_cm < 1.5);
+  // Two row changes, no row found beyond the last one.
+  CHECK(result.metrics.maneuvers_m.size() == 2);
 }

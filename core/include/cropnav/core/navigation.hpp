@@ -280,6 +280,9 @@ class Navigation {
   void note_row_end(const Selection& selection, bool only_if_farther);
   /// Speed for this tick: forward_speed_mps, capped near the row end and in the headland.
   double speed_mps(const Selection& selection) const;
+  /// Following with both windows empty: the row's last plant (dead reckoning) left the
+  /// primary camera's view through its near edge, so the robot drove past it.
+  bool drove_past_row_end() const;
   /// Travel still needed to halt from the current speed (latency plus braking).
   double stopping_distance_m() const;
   /// s_curve headland: yaw rate that brings the robot onto `line` (in R) along a
