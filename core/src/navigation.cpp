@@ -334,7 +334,11 @@ bool Navigation::drove_past_row_end() const {
   // image border are cut and missed); one that vanished mid-view means the row was lost
   // (black frames, the robot swerving off).
   const double view_m = std::abs(far_x - near_x);
-  return direction_ * row_end_x_m_ < direction_ * near_x + 0.25 * view_m;
+  // And the robot drove along the row: not turned against the dead-reckoned window, not
+  // turning hard (a stuck wheel spins the robot off the row past the plants it saw).
+  const bool along_row =
+      std::abs(std::atan(window_.slope)) < 0.2 && std::abs(omega_now_radps_) < 0.3;
+  return along_row && direction_ * row_end_x_m_ < direction_ * near_x + 0.25 * view_m;
 }
 
 double Navigation::stopping_distance_m() const {
