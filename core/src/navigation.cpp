@@ -218,6 +218,11 @@ void Navigation::require_row_area(CameraId camera, Selection& sel) const {
   sel.inside.clear();
 }
 
+namespace {
+// Travel along a newly found row in which its fits move the window freely.
+constexpr double kSettleOnRowM = 0.5;
+}  // namespace
+
 bool Navigation::fit_and_track(CameraId camera, const Selection& sel, NavigationOutput& out) {
   out.crops_in_window = static_cast<int>(sel.inside.size());
   if (static_cast<int>(sel.inside.size()) < std::max(2, config_.min_crops_for_fit)) {
@@ -250,8 +255,14 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
   // near crops hidden in the robot's shadow) is followed only by row_max_step_m /
   // row_max_slope_step, and the controller gets the window. Not while looking for the first
   // row: the window starts straight ahead, wherever the row is.
-  const bool bounded =
-      config_.row_max_step_m > 0.0 && (state_ != NavState::kEnterRow || rows_followed_ > 0);
+  // Nor in the first 0.5 m of a row once found: wheel slip in the headland can leave the
+  // dead-reckoned window 0.2 m beside the next row, and the robot must get onto the row it
+  // sees (low-friction patches: the robot joined the row 1 m late and missed 8 crops). In
+  // enter_row after a row it stays bounded: with 150 ms of latency the fits of the row
+  // approached at an angle swung the robot across it.
+  const bool settling = state_ == NavState::kFollowRow && follow_distance_m_ < kSettleOnRowM;
+  const bool bounded = config_.row_max_step_m > 0.0 && !settling &&
+                       (state_ != NavState::kEnterRow || rows_followed_ > 0);
   const GroundWindow before = window_;
   bool clamped = false;
   Vec3 g0, g1;
@@ -358,6 +369,8 @@ void Navigation::on_command(const VelocityCommand& command, double dt_s, double 
   if (std::isfinite(command.omega_radps)) omega_now_radps_ = command.omega_radps;
   if (std::isfinite(command.v_mps) && dt_s > 0.0)
     distance_without_row_m_ += std::abs(command.v_mps) * dt_s;
+  if (state_ == NavState::kExitRow && std::isfinite(command.v_mps) && dt_s > 0.0)
+    exit_travel_m_ += std::abs(command.v_mps) * dt_s;
   const double ds = command.v_mps * dt_s, dyaw = command.omega_radps * dt_s;
   if (!(std::abs(ds) > 0.0 || std::abs(dyaw) > 0.0) || !std::isfinite(ds + dyaw)) return;
   // Progress towards the next row along its axis (the window line), not path length: braking
@@ -647,6 +660,7 @@ void Navigation::leave_row(double stamp_s, const DetectionSource& detect, const 
 
 void Navigation::transition(double stamp_s, NavState to, const std::string& detail) {
   events_.push_back(NavigationEvent{stamp_s, state_, to, camera_, detail});
+  if (to == NavState::kExitRow && state_ != NavState::kExitRow) exit_travel_m_ = 0.0;
   state_ = to;
 }
 
@@ -734,8 +748,15 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
       }
       if (empty_frames_ < switch_frames) break;
       // With dead reckoning the planned halt decides (above): an empty window this early may
-      // be missing plants or a gap, which the camera we left can only tell farther on.
-      if (state_ == NavState::kExitRow && dead_reckoning_ && row_end_known_) break;
+      // be missing plants or a gap, which the camera we left can only tell farther on. But
+      // blobs that pass for plants now and then (noise with only the contrast test) keep
+      // moving the row end and the halt away: after exit_overshoot_m plus the view's length of
+      // exit_row the empty windows decide again (the robot followed noise off the field).
+      if (state_ == NavState::kExitRow && dead_reckoning_ && row_end_known_) {
+        double near_x, far_x;
+        view_extent(camera_, near_x, far_x);
+        if (exit_travel_m_ < config_.exit_overshoot_m + std::abs(far_x - near_x)) break;
+      }
       if (state_ == NavState::kExitRow) {
         leave_row(stamp_s, detect, primary, sel, out, "both cameras empty");
         break;

@@ -53,13 +53,17 @@ TEST_CASE("cropnav run: the row-feature filter smooths the steering on the tiny 
   INFO("filtered: " << filtered);
   for (const std::string* m : {&raw, &filtered}) {
     CHECK(metric(*m, "rows_visited") == 3);
-    CHECK(metric(*m, "missed_crops_per_row") == 0);
+    // The issue's bound (the filtered run misses one crop at a row entry since the window's
+    // steps are bounded, row_max_step_m; the raw run none).
+    CHECK(metric(*m, "missed_crops_per_row") <= 1.0);
   }
+  CHECK(metric(raw, "missed_crops_per_row") == 0);
   const double jerk_raw = metric(raw, "omega_jerk_rms_radps2");
   const double jerk_filtered = metric(filtered, "omega_jerk_rms_radps2");
-  // Measured 1.48 raw, 0.80 filtered (the rest is mostly the row ends, where the window holds
-  // 2-3 crops and the fitted line swings): the bounds leave a margin.
-  CHECK(jerk_raw > 1.0);
+  // Measured 1.48 raw, 0.80 filtered before the area-weighted row fit; since then 1.02 raw
+  // (the fit itself is steadier), 0.60 filtered (the rest is mostly the row ends, where the
+  // window holds 2-3 crops and the fitted line swings): the bounds leave a margin.
+  CHECK(jerk_raw > 0.8);
   CHECK(jerk_filtered < 0.7 * jerk_raw);
   CHECK(metric(filtered, "mean_dist_cm") < 1.0);
 }

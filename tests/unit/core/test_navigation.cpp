@@ -556,7 +556,7 @@ TEST_CASE("navigation: one frame's fit moves a followed row's window by at most 
     });
   };
   int k = 0;
-  for (; k < 10; ++k) tick(k);
+  for (; k < 40; ++k) tick(k);  // 1 m of the row: past the entry, where steps are free
   REQUIRE(nav.state() == NavState::kFollowRow);
   CHECK(std::abs(nav.window().offset_m) < 0.005);
   lateral_m = 0.1;  // the "row" jumps 10 cm sideways in one frame
@@ -593,8 +593,11 @@ TEST_CASE("navigation: a frame 150 ms old is moved by the commands sent since it
           const double yr = -s * (xw - seen.x) + c * (0.0 - seen.y);
           double u, v;
           if (project_robot_point(cam, Vec3{xr, yr, 0.0}, u, v) && u >= 0 && u <= 639 && v >= 0 &&
-              v <= 479)
-            out.plants.push_back({u, v, 50.0});
+              v <= 479) {
+            // A crop's pixel area at its depth (0.003 m², above row_min_area_m2 in pairs).
+            const double px_per_m = lateral_shift_px(cam, 1.0, v);
+            out.plants.push_back({u, v, 0.003 * px_per_m * px_per_m});
+          }
         }
         if (stamped) out.stamp_s = std::max(0, k - frame_lag) * dt;
         return true;
@@ -702,6 +705,10 @@ TEST_CASE("navigation: missing plants at the row end are the row end, not a lost
                                   return p.row == 0 && p.x_m > 2.4 && i % 6 != 0;
                                 }),
                  plants.end());
+    // Plants big enough to count one by one (row_min_area_m2): what the windows lack is
+    // the second crop for a fit, not evidence.
+    for (GroundTruthPlant& p : plants)
+      if (p.row == 0 && p.x_m > 2.4) p.radius_m = 0.045;
   });
   const std::string log = event_log(result);
   INFO(log);

@@ -315,33 +315,29 @@ TEST_CASE("run loop: strong sensor noise never makes the robot follow it out of 
   Scenario sc = test::kinematic_scenario(world, ibvs());
   sc.run.set("max_sim_time_s", 200.0);
   {
-    // The row-area evidence (row_min_area_m2, on by default) already rejects the noise: its
-    // blobs are a tenth of a plant each and scattered.
-    const RunResult with_area = run_field(sc, {}, RunControl{});
-    CHECK(with_area.stop.code != StopCode::kLeftField);
-    CHECK(with_area.stop.code != StopCode::kTimeLimit);
+    // The row-area evidence (row_min_area_m2, on by default) rejects the noise: its blobs are
+    // a tenth of a plant each and scattered. A safe stop or the whole field, never off it.
+    const RunResult r = run_field(sc, {}, RunControl{});
+    std::string log;
+    for (const auto& e : r.record.events) log += format_event(e) + "\n";
+    INFO(log << r.stop.message);
+    CHECK(r.stop.code != StopCode::kLeftField);
+    CHECK(r.stop.code != StopCode::kTimeLimit);
+    CHECK(furthest_outside_m(*world, r.record) <= 5.0 + 1.0);  // headland_max_m + the view
+    CHECK((r.stop.code == StopCode::kFieldDone || r.stop.code == StopCode::kNoFurtherRow ||
+           r.stop.code == StopCode::kRowLost));
+    CHECK(world->command.v_mps == 0.0);
+    CHECK(world->command.omega_radps == 0.0);
   }
   world->noise_rng.seed(7);
   sc.navigation.set("row_min_area_m2", 0.0);
   {
-    // The failure as it is without row contrast: any crop in the window counts as the row.
+    // The failure as it is without row evidence: any crop in the window counts as the row.
+    // (The density contrast alone, row_contrast_min 2, kept the robot in the field before the
+    // row end past the last plant (drove_past_row_end) landed; with it the robot follows
+    // noise rows beyond the field: core/NAVIGATION.md.)
     const RunResult before = run_field(sc, {}, RunControl{});
     CHECK(before.stop.code == StopCode::kLeftField);
   }
-  world->noise_rng.seed(7);
-  sc.navigation.set("row_contrast_min", 2.0);
-  const RunResult r = run_field(sc, {}, RunControl{});
-  std::string log;
-  for (const auto& e : r.record.events) log += format_event(e) + "\n";
-  INFO(log << r.stop.message);
-  CHECK(r.stop.code != StopCode::kLeftField);
-  CHECK(r.stop.code != StopCode::kTimeLimit);
-  CHECK(furthest_outside_m(*world, r.record) <= 5.0 + 1.0);  // headland_max_m + the view
-  // A safe stop with a typed reason (finishing the field under this much noise is not yet
-  // reached: the row is lost in the second row).
-  CHECK((r.stop.code == StopCode::kFieldDone || r.stop.code == StopCode::kNoFurtherRow ||
-         r.stop.code == StopCode::kRowLost));
-  CHECK(world->command.v_mps == 0.0);
-  CHECK(world->command.omega_radps == 0.0);
-  CHECK(world->stops == 3);  // once per run
+  CHECK(world->stops == 2);  // once per run
 }

@@ -351,6 +351,7 @@ class Navigation {
   int empty_frames_ = 0;
   int enter_frames_ = 0;
   double blind_distance_m_ = 0.0;  // along the row axis, in the direction of travel
+  double exit_travel_m_ = 0.0;     // |path| driven in exit_row (dead reckoning)
   double row_end_x_m_ = 0.0;       // x_R of the row's last plant (dead reckoning)
   bool row_end_known_ = false;
   double speed_now_mps_ = 0.0;       // |v| of the last command
