@@ -147,7 +147,19 @@ TEST_CASE("faults: ground without friction stops as stalled", "[integration][fau
 
 TEST_CASE("faults: a Husky wheel stuck from 4 s loses the row, a safe stop",
           "[integration][faults]") {
-  check_safe_stop(run_fault("faults_stuck_wheel"), "row_lost");
+  // The Husky still finishes row 1 on three wheels, then veers across the field on the way
+  // into row 2. Which typed stop it ends with depends on where the veering takes the window:
+  // "lost the row" in row 2, or a crossing taken for row 2, then no row where it should be
+  // ("field done but 2 of 3 rows not visited", no_further_row). The navigation only knows
+  // its commands; telling a stuck wheel itself needs odometry (future work). Either way: a
+  // typed stop, exit 1, zero command, the robot still in the field.
+  const FaultRun r = run_fault("faults_stuck_wheel");
+  const std::string code = r.field("stop_code");
+  INFO(r.log << r.metrics);
+  REQUIRE((code == "row_lost" || code == "no_further_row"));
+  check_safe_stop(r, code);
+  CHECK(std::stod(r.last_row[4]) == 0.0);  // v_mps
+  CHECK(std::stod(r.last_row[5]) == 0.0);  // omega_radps
 }
 
 TEST_CASE("faults: the self-built robot's wheel stuck from 4 s stops as stalled",
