@@ -64,6 +64,8 @@ constexpr double kSettleM = 1.5;  // a row's first 1.5 m at the headland speed: 
 // The row end counts as in view when the farthest crop is this share of the view short of its
 // far edge (plants are 5-15 cm apart; a third of the Husky's 0.8 m view is a few of them).
 constexpr double kRowEndInViewFraction = 0.35;
+// Travel along a newly found row in which its fits move the window freely (wheel slip).
+constexpr double kSettleOnRowM = 0.5;
 constexpr double kCommandHistoryS = 2.0;  // commands kept to move what older frames saw
 constexpr double kStampSlackS = 1e-6;     // a frame stamped this close to now is taken now
 constexpr int kRowLeftMinCrops = 3;       // crops of the row left that place the shifted window
@@ -217,11 +219,6 @@ void Navigation::require_row_area(CameraId camera, Selection& sel) const {
   sel.outside.insert(sel.outside.end(), sel.inside.begin(), sel.inside.end());
   sel.inside.clear();
 }
-
-namespace {
-// Travel along a newly found row in which its fits move the window freely.
-constexpr double kSettleOnRowM = 0.5;
-}  // namespace
 
 bool Navigation::fit_and_track(CameraId camera, const Selection& sel, NavigationOutput& out) {
   out.crops_in_window = static_cast<int>(sel.inside.size());

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -340,4 +341,33 @@ TEST_CASE("run loop: strong sensor noise never makes the robot follow it out of 
     CHECK(before.stop.code == StopCode::kLeftField);
   }
   CHECK(world->stops == 2);  // once per run
+}
+
+TEST_CASE(
+    "run loop: exit_row ends within exit_overshoot_m plus the view, whatever passes for plants",
+    "[run_loop][navigation]") {
+  // Noise that passes the density contrast now and then (row_min_area_m2 off, row_contrast_min
+  // 2) kept moving the dead-reckoned last plant past the robot, so the planned halt never came:
+  // the robot stayed in exit_row from the first row end until it left the field. The exit move
+  // is bounded by its own travel (exit_overshoot_m 1.2 + the back view's ~0.8 m, at 0.5 m/s
+  // in the headland: about 4 s, then 5 empty frames).
+  auto world = KinematicWorld::rows(3, 4.0, 0.5);
+  world->noise_blobs_per_frame = 20;
+  world->noise_rng.seed(7);
+  Scenario sc = test::kinematic_scenario(world, ibvs());
+  sc.run.set("max_sim_time_s", 200.0);
+  sc.navigation.set("row_min_area_m2", 0.0);
+  sc.navigation.set("row_contrast_min", 2.0);
+  const RunResult r = run_field(sc, {}, RunControl{});
+  std::string log;
+  for (const auto& e : r.record.events) log += format_event(e) + "\n";
+  INFO(log);
+  const auto& events = r.record.events;
+  auto exit = std::find_if(events.begin(), events.end(),
+                           [](const auto& e) { return e.to == NavState::kExitRow; });
+  REQUIRE(exit != events.end());
+  REQUIRE(std::next(exit) != events.end());
+  CHECK(std::next(exit)->from == NavState::kExitRow);
+  CHECK(std::next(exit)->to == NavState::kEnterRow);
+  CHECK(std::next(exit)->stamp_s - exit->stamp_s < 6.0);
 }
