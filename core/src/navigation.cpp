@@ -860,6 +860,11 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
     out.omega_radps = config_.heading_gain_per_s * (std::atan(window_.slope) + target_rad);
   }
   if (config_.s_curve_headland && dead_reckoning_) s_curve_steering(sel, fitted, out);
+  // The controller's filters (the ibvs row-feature filter) are for the fitted row while
+  // following: servoing onto the dead-reckoned window or a row just found, smoothing lagged
+  // (it predicts with the command before the limiter, which clamps there), so outside
+  // follow_row the controller starts afresh each frame.
+  if (out.servo && state_ != NavState::kFollowRow) out.reset_controller = true;
   if (config_.estimate_row_spacing && state_ == NavState::kFollowRow) observe_neighbours(sel);
   return out;
 }

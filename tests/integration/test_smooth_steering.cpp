@@ -1,6 +1,8 @@
-// End to end on the tiny field: the ibvs row-feature filter (`feature_time_constant_s`) makes
-// the steering smoother than the raw law — `omega_jerk_rms_radps2` in metrics.json drops — and
-// every row is still visited, as accurately.
+// End to end on the tiny field: the ibvs row-feature filter (`feature_time_constant_s`, on by
+// default since it is eased in after each row entry, `feature_settle_m`) makes the steering
+// smoother than the raw law — `omega_jerk_rms_radps2` in metrics.json drops — and every row is
+// still visited, as accurately. The defaults are what is compared: this fails when the default
+// goes back to the raw law.
 #include <sys/wait.h>
 
 #include <catch2/catch.hpp>
@@ -42,13 +44,12 @@ double metric(const std::string& metrics, const std::string& key) {
 
 }  // namespace
 
-TEST_CASE("cropnav run: the row-feature filter smooths the steering on the tiny field",
+TEST_CASE("cropnav run: the default row-feature filter smooths the steering on the tiny field",
           "[integration][controller]") {
   const fs::path dir = fs::path(CROPNAV_BINARY_DIR) / "tests";
   const std::string raw =
       run_tiny(" --set controller.params.feature_time_constant_s=0", dir / "out-smooth-raw");
-  const std::string filtered =
-      run_tiny(" --set controller.params.feature_time_constant_s=0.2", dir / "out-smooth-filtered");
+  const std::string filtered = run_tiny("", dir / "out-smooth-filtered");  // the defaults
   INFO("raw: " << raw);
   INFO("filtered: " << filtered);
   for (const std::string* m : {&raw, &filtered}) {

@@ -25,13 +25,13 @@ struct IbvsConfig {
   // Off by default: 0.15 s halves the yaw-rate jerk of the default run but loses rows with
   // `navigation.row_spacing: estimate` at 60/75/80 cm spacing (worlds/sweeps/row_spacing.yaml).
   double omega_time_constant_s = 0.0;
-  // Off by default: 0.1-0.2 s more than halves the yaw-rate change while following, but the
-  // default run then loses the row at the end of row 3 (the back camera's window holds fewer
-  // than 2 crops at the switch), and 0.2 s loses rows at 80 cm in `row_spacing: estimate` mode
-  // (plugins/ibvs/README.md).
-  double feature_time_constant_s = 0.0;
+  // 0.1 s halves the default run's yaw-rate change while following (1.10 -> 0.61 rad/s²) at
+  // the same accuracy; eased in over feature_settle_m after each reset, since at the row
+  // entries it lagged (one crop missed on the paper field). See plugins/ibvs/README.md.
+  double feature_time_constant_s = 0.1;
   double feature_jump = 0.15;
   double feature_jump_angle_deg = 12.0;
+  double feature_settle_m = 0.5;
 
   template <class V>
   void visit(V& v) {
@@ -63,6 +63,9 @@ struct IbvsConfig {
             "jump: skipped once, followed at once when it persists");
     v.field("feature_jump_angle_deg", feature_jump_angle_deg, Unit{"deg"}, Range{0.0, 90.0},
             "the same for the row angle Θ");
+    v.field("feature_settle_m", feature_settle_m, Unit{"m"}, Range{0.0, 10.0},
+            "travel after a reset (new row, camera, window) over which the row-feature filter "
+            "is eased in from none: the entry onto a row just found is not smoothed; 0: at once");
   }
 };
 
@@ -82,7 +85,8 @@ class IbvsController final : public Controller {
     offset_m_ = c.offset_m;
     omega_time_constant_s_ = c.omega_time_constant_s;
     feature_filter_ = FeatureFilter(FeatureFilterConfig{c.feature_time_constant_s, c.feature_jump,
-                                                        c.feature_jump_angle_deg * kDegToRad});
+                                                        c.feature_jump_angle_deg * kDegToRad,
+                                                        c.feature_settle_m});
     reset();
   }
 

@@ -117,6 +117,44 @@ TEST_CASE("navigation: scripted detections go follow -> exit -> enter -> follow 
   CHECK(nav.events().size() == expected.size() - 1);
 }
 
+TEST_CASE("navigation: the controller starts afresh each frame it servos outside follow_row",
+          "[navigation][controller]") {
+  // The ibvs row-feature filter smooths the fitted row while following; servoing onto the
+  // dead-reckoned window in enter_row it lagged (it predicts with the command before the
+  // limiter clamps it) and the robot reached the next row later (small field seed 2: a crop
+  // missed). So the navigation resets the controller on every such frame, and only there.
+  const CameraSetup front = camera(false), back = camera(true);
+  Navigation nav(test_config(), front, back);
+  std::map<int, NavigationOutput> outputs;
+  for (int tick = 0; tick < 130 && nav.state() != NavState::kDone; ++tick) {
+    std::vector<double> f, b;
+    if (tick < 40) f = b = {0.0};             // in row 1
+    if (tick >= 40 && tick < 60) b = {0.0};   // front past the row end
+    if (tick >= 80 && tick < 140) b = {0.5};  // next row (left) behind the robot
+    const DetectionSource source = [&](CameraId id, Detections& out) {
+      out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b);
+      return true;
+    };
+    outputs[tick] = nav.update(tick * 0.05, source);
+  }
+  int following = 0, servo_entering = 0;
+  for (const auto& [tick, o] : outputs) {
+    INFO("tick " << tick << " state " << to_string(o.state));
+    if (o.state == NavState::kFollowRow && tick > 5 && tick != 40 && outputs.count(tick - 1) &&
+        outputs.at(tick - 1).state == NavState::kFollowRow) {
+      CHECK_FALSE(o.reset_controller);  // the filter keeps its state along the row
+      ++following;
+    }
+    if (o.state == NavState::kEnterRow && o.servo) {
+      CHECK(o.reset_controller);
+      ++servo_entering;
+    }
+  }
+  CHECK(following > 40);
+  CHECK(servo_entering > 5);
+  CHECK(outputs.at(70).feature_from_window);
+}
+
 TEST_CASE("navigation: the window shift is metric and follows row_spacing", "[navigation]") {
   for (const bool estimate : {false, true}) {
     NavigationConfig config = test_config();

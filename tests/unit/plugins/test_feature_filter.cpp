@@ -199,3 +199,45 @@ TEST_CASE("the feature filter does not lag the robot's own turning", "[controlle
   REQUIRE(worst_plain > 0.02);
   CHECK(worst_predicting < 0.2 * worst_plain);
 }
+
+TEST_CASE("the feature filter is eased in over settle_m after a start (row entry)",
+          "[controller][ibvs][filter]") {
+  // Entering a row the robot converges onto a line just found from a few crops; the smoothed
+  // feature lagged there (τ = 0.1 s on the paper field: a crop missed at a row entry). After a
+  // start τ grows with the travel, from 0 to its value at settle_m.
+  const CameraMount mount = front_camera().mount;
+  const double tau_s = 0.1, settle_m = 0.5, v_mps = 0.5;
+  ibvs::FeatureFilter eased(ibvs::FeatureFilterConfig{tau_s, 0.15, 12.0 * kDeg, settle_m});
+  ibvs::FeatureFilter at_once(ibvs::FeatureFilterConfig{tau_s, 0.15, 12.0 * kDeg});
+  for (ibvs::FeatureFilter* f : {&eased, &at_once}) {
+    f->update(bottom_feature(0.0, 0.0), 0.0, mount);
+    f->commanded(v_mps, 0.0);
+  }
+  // The gain α of the next update at t: s = s⁻ + α(s_measured − s⁻), from two copies of the
+  // filter given two measurements (the prediction s⁻ cancels).
+  const auto gain = [&](const ibvs::FeatureFilter& f, double t_s) {
+    ibvs::FeatureFilter a = f, b = f;
+    return (a.update(bottom_feature(0.06, 0.0), t_s, mount).x -
+            b.update(bottom_feature(0.04, 0.0), t_s, mount).x) /
+           0.02;
+  };
+  const auto expected = [&](double travelled_m) {
+    return kDt / (std::min(1.0, travelled_m / settle_m) * tau_s + kDt);
+  };
+  // One frame after the start the measurement goes through almost whole (τ·0.05).
+  CHECK(gain(eased, kDt) == Approx(expected(v_mps * kDt)));
+  CHECK(gain(eased, kDt) > 0.9);
+  CHECK(gain(at_once, kDt) == Approx(kDt / (tau_s + kDt)));
+  // Halfway (0.25 m of travel), half of τ; past settle_m, the full τ.
+  double t = kDt;
+  for (; t < 0.5 * settle_m / v_mps - 1e-9; t += kDt)
+    eased.update(bottom_feature(0.05, 0.0), t, mount);
+  CHECK(gain(eased, t) == Approx(expected(0.5 * settle_m)));
+  for (; t < 2.0 * settle_m / v_mps; t += kDt) eased.update(bottom_feature(0.05, 0.0), t, mount);
+  CHECK(gain(eased, t) == Approx(kDt / (tau_s + kDt)));
+  // reset() (the navigation's new row, camera or window) starts the ease-in again.
+  eased.reset();
+  eased.update(bottom_feature(0.0, 0.0), t, mount);
+  eased.commanded(v_mps, 0.0);
+  CHECK(gain(eased, t + kDt) == Approx(expected(v_mps * kDt)));
+}

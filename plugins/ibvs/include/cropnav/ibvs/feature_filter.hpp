@@ -14,8 +14,14 @@
 // line), when P moves to another image border, after a long gap, and when the measurement
 // jumps away from the prediction on two frames running (the window moved onto another row);
 // one such frame alone is an outlier and is not used.
+//
+// After each start the filter is bypassed and then eased in over `settle_m` of travel
+// (τ_eff = τ·d/settle_m): entering a row the robot converges onto a line it has just found,
+// from fits of 2-6 crops that the motion model does not explain, and the smoothed feature
+// lagged there (τ = 0.1 s: one crop missed at a row entry on the paper field).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "cropnav/core/types.hpp"
@@ -27,6 +33,7 @@ struct FeatureFilterConfig {
   double time_constant_s = 0.0;   // τ; 0: off (the measurement passes through)
   double jump_normalised = 0.15;  // innovation of X (or Y) that counts as a jump
   double jump_angle_rad = 0.2;    // innovation of Θ that counts as a jump
+  double settle_m = 0.0;          // travel after a start over which τ is eased in; 0: at once
 };
 
 class FeatureFilter {
@@ -62,6 +69,7 @@ class FeatureFilter {
     const bool stale = !(dt_s >= 0.0) || dt_s > 5.0 * config_.time_constant_s;
     if (!has_state_ || stale || measured.border != state_.border) return start(measured, stamp_s);
     if (dt_s == 0.0) return state_;
+    travelled_m_ += std::fabs(v_mps_) * dt_s;
 
     const RowFeature predicted = predict(dt_s, mount);
     const bool bottom = predicted.border == RowFeature::Border::kBottom;
@@ -77,7 +85,10 @@ class FeatureFilter {
       return state_;
     }
     outlier_frames_ = 0;
-    const double alpha = dt_s / (config_.time_constant_s + dt_s);
+    const double ease =
+        config_.settle_m > 0.0 ? std::min(1.0, travelled_m_ / config_.settle_m) : 1.0;
+    const double tau_s = ease * config_.time_constant_s;
+    const double alpha = dt_s / (tau_s + dt_s);
     state_ = predicted;
     if (bottom) {
       state_.x += alpha * lateral_innovation;
@@ -97,6 +108,7 @@ class FeatureFilter {
     stamp_s_ = stamp_s;
     has_state_ = true;
     outlier_frames_ = 0;
+    travelled_m_ = 0.0;
     return state_;
   }
 
@@ -120,6 +132,7 @@ class FeatureFilter {
   int outlier_frames_ = 0;
   RowFeature state_;
   double stamp_s_ = 0.0;
+  double travelled_m_ = 0.0;  // since the last start, by the commands
   double v_mps_ = 0.0, omega_radps_ = 0.0;
 };
 
