@@ -54,17 +54,17 @@ TEST_CASE("cropnav run: the default row-feature filter smooths the steering on t
   INFO("filtered: " << filtered);
   for (const std::string* m : {&raw, &filtered}) {
     CHECK(metric(*m, "rows_visited") == 3);
-    // The issue's bound (the filtered run misses one crop at a row entry since the window's
-    // steps are bounded, row_max_step_m; the raw run none).
+    // The issue's bound (both miss none today; the filter once missed one at a row entry,
+    // before it was eased in after each reset).
     CHECK(metric(*m, "missed_crops_per_row") <= 1.0);
   }
   CHECK(metric(raw, "missed_crops_per_row") == 0);
   const double jerk_raw = metric(raw, "omega_jerk_rms_radps2");
   const double jerk_filtered = metric(filtered, "omega_jerk_rms_radps2");
-  // Measured 1.48 raw, 0.80 filtered before the area-weighted row fit; since then 1.02 raw
-  // (the fit itself is steadier), 0.60 filtered (the rest is mostly the row ends, where the
-  // window holds 2-3 crops and the fitted line swings): the bounds leave a margin.
+  // Measured 1.48 raw, 0.80 at τ = 0.2 s before the area-weighted row fit; today 1.06 raw,
+  // 0.70 with the defaults (τ = 0.07 s): the bound leaves a margin for other
+  // changes of the path, and fails when the default goes back to the raw law.
   CHECK(jerk_raw > 0.8);
-  CHECK(jerk_filtered < 0.7 * jerk_raw);
+  CHECK(jerk_filtered < 0.8 * jerk_raw);
   CHECK(metric(filtered, "mean_dist_cm") < 1.0);
 }

@@ -25,10 +25,11 @@ struct IbvsConfig {
   // Off by default: 0.15 s halves the yaw-rate jerk of the default run but loses rows with
   // `navigation.row_spacing: estimate` at 60/75/80 cm spacing (worlds/sweeps/row_spacing.yaml).
   double omega_time_constant_s = 0.0;
-  // 0.1 s halves the default run's yaw-rate change while following (1.10 -> 0.61 rad/s²) at
-  // the same accuracy; eased in over feature_settle_m after each reset, since at the row
-  // entries it lagged (one crop missed on the paper field). See plugins/ibvs/README.md.
-  double feature_time_constant_s = 0.1;
+  // 0.07 s: the default run's yaw-rate change while following 1.10 -> 0.70 rad/s² at the same
+  // accuracy; eased in over feature_settle_m after each reset, since at the row entries it
+  // lagged. 0.1 s smooths more (0.60) but tips the tiny field's low-friction run over (2/3
+  // rows). See plugins/ibvs/README.md.
+  double feature_time_constant_s = 0.07;
   double feature_jump = 0.15;
   double feature_jump_angle_deg = 12.0;
   double feature_settle_m = 0.5;

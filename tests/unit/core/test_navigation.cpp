@@ -121,8 +121,8 @@ TEST_CASE("navigation: the controller starts afresh each frame it servos outside
           "[navigation][controller]") {
   // The ibvs row-feature filter smooths the fitted row while following; servoing onto the
   // dead-reckoned window in enter_row it lagged (it predicts with the command before the
-  // limiter clamps it) and the robot reached the next row later (small field seed 2: a crop
-  // missed). So the navigation resets the controller on every such frame, and only there.
+  // limiter clamps it) and the robot reached the next row later (τ = 0.1 s, small field seed 2: a
+  // crop missed). So the navigation resets the controller on every such frame, and only there.
   const CameraSetup front = camera(false), back = camera(true);
   Navigation nav(test_config(), front, back);
   std::map<int, NavigationOutput> outputs;

@@ -202,8 +202,10 @@ TEST_CASE("ibvs reports the singular point of its column law as no valid control
   const ControlOutput control = controller->compute(in);
   CHECK_FALSE(control.valid);
   CHECK(control.reason.find("singular") != std::string::npos);
-  // A little further up the border the law is regular again.
+  // A little further up the border the law is regular again (the next frame: the default
+  // row-feature filter keeps its estimate for a second input with the same stamp).
   in.feature = feature_at(lo - 0.05);
+  in.stamp_s += 0.05;
   CHECK(controller->compute(in).valid);
 }
 
