@@ -72,6 +72,9 @@ struct HoughParams {
   double profile_to_frac = 1.0;         // profile points from the top down to this height fraction
   double profile_weight = 3.0;          // a profile point's weight, of a clean run's (runs join)
   bool profile_runs = true;             // profile fit: the mask runs below lattice_top_frac too
+  bool profile_unwrap = true;           // profile fit: undo row slips by the unwrapped phase
+  double unwrap_concentration = 0.3;    // unwrap: image rows with less phase agreement skipped
+  int unwrap_smooth_rows = 0;           // unwrap: phase summed over this many rows each side
   bool profile_d_quad = true;           // profile fit: the spacing's curvature d2 too
   double profile_row_mean = 1.0;        // profile: levels raised by this share of the row's mean
   int profile_fit_iterations = 3;       // profile: reweighted least-squares steps per round
@@ -157,6 +160,13 @@ struct HoughParams {
     v.field("tracked_bottom_frac", tracked_bottom_frac, Unit{""}, Range{0.0, 1.0},
             "tracked row: bottom crossings from a straight lattice refitted on the points of "
             "this bottom fraction of the height (0: the rows' own curves)");
+    v.field("profile_unwrap", profile_unwrap,
+            "profile fit: per image row the lattice's phase, unwrapped from the bottom up; a "
+            "model that slipped by whole rows toward the top is moved back by it");
+    v.field("unwrap_concentration", unwrap_concentration, Unit{""}, Range{0.0, 1.0},
+            "profile unwrap: image rows whose points' phases agree less than this are skipped");
+    v.field("unwrap_smooth_rows", unwrap_smooth_rows, Unit{"rows"}, Range{0, 50},
+            "profile unwrap: phase vectors summed over this many image rows each side");
     v.field("profile_runs", profile_runs,
             "profile fit: fit the mask runs below lattice_top_frac together with the profile");
   }
@@ -653,10 +663,41 @@ class HoughDetector final : public Detector {
     const double v_to = p_.profile_to_frac * height;
     for (int it = 0; it < p_.profile_iterations; ++it) {
       read_profile_points(model, height, po, -1e30, v_to, profile_points_);
+      Lattice unwrapped = model;
+      UnwrapOptions uo;
+      uo.min_concentration = p_.unwrap_concentration;
+      uo.smooth_rows = p_.unwrap_smooth_rows;
+      uo.cubic = fo.s_bend;
+      const bool slipped =
+          p_.profile_unwrap && unwrap_lattice_phase(profile_points_, unwrapped, uo);
       Lattice next = model;
-      if (!fit_lattice(profile_points_, next, fo)) break;
+      const bool fitted = fit_lattice(profile_points_, next, fo);
+      if (slipped) {
+        // The unwrapped model, fitted on the points read around its own rows, replaces the
+        // plain fit only when the index lies more in phase with its rows.
+        read_profile_points(unwrapped, height, po, -1e30, v_to, profile_points_);
+        if (fit_lattice(profile_points_, unwrapped, fo) &&
+            (!fitted || in_phase(unwrapped, height, po, v_to) > in_phase(next, height, po, v_to))) {
+          model = unwrapped;
+          continue;
+        }
+      }
+      if (!fitted) break;
       model = next;
     }
+  }
+
+  // How well the index lies on the model's rows: the weighted sum of cos(2 pi r) over the
+  // model's profile points and runs, r the residual in spacings.
+  double in_phase(const Lattice& model, int height, const ProfileOptions& po, double v_to) {
+    read_profile_points(model, height, po, -1e30, v_to, phase_points_);
+    double score = 0.0;
+    for (const LatticePoint& q : phase_points_) {
+      double r = 0.0;
+      model.nearest(q.u_px, q.v_px, r);
+      score += q.weight * std::cos(2.0 * M_PI * r);
+    }
+    return score;
   }
 
   // The model's tangent lattice at the bottom (straight rows, linear spacing) refitted on the
@@ -664,9 +705,12 @@ class HoughDetector final : public Detector {
   // crossings there are not pulled by the far rows the cubic also has to follow. False (local
   // unset) when the fit fails.
   bool bottom_lattice(const Lattice& model, int height, Lattice& local) {
-    local = model;
-    local.c2 = local.c3 = local.d2 = 0.0;
     const double v_from = (1.0 - p_.tracked_bottom_frac) * height;
+    // Start: the model's secant lattice over the bottom part (least-squares straight c and
+    // linear d through its curves there). Its tangent at the bottom row alone can be a whole
+    // spacing off at the top of that part when the rows curve strongly (an S), and the fit
+    // then numbers the rows one off.
+    local = secant_lattice(model, v_from, height - 1.0);
     ProfileOptions po;
     LatticeFitOptions fo;
     if (!profile_options(po, fo)) return false;
@@ -674,7 +718,39 @@ class HoughDetector final : public Detector {
     fo.s_bend = fo.d_quad = false;
     fo.bend_prior = 1e6;  // straight: c2 stays 0
     read_profile_points(model, height, po, v_from, 1e30, profile_points_);
-    return fit_lattice(profile_points_, local, fo);
+    if (!fit_lattice(profile_points_, local, fo)) return false;
+    // Row k of the local lattice must be row k of the model at the bottom (the crossings are
+    // looked up by k): renumber by whole spacings if the fit moved it.
+    const double v_bottom = height - 1.0;
+    const double shift = std::round((model.c_at(v_bottom) - local.c_at(v_bottom)) / local.d0);
+    local.c0 += shift * local.d0;
+    local.c1 += shift * local.d1;
+    return true;
+  }
+
+  // The straight lattice (c linear, d linear in t) nearest `model` in least squares over the
+  // image rows v_from..v_to.
+  static Lattice secant_lattice(const Lattice& model, double v_from, double v_to) {
+    Lattice line = model;
+    line.c2 = line.c3 = line.d2 = 0.0;
+    double s = 0, st = 0, stt = 0, sc = 0, stc = 0, sd = 0, std_ = 0;
+    for (double v = std::ceil(v_from); v <= v_to; v += 1.0) {
+      const double t = model.t(v), c = model.c_at(v), d = model.d_at(v);
+      s += 1;
+      st += t;
+      stt += t * t;
+      sc += c;
+      stc += t * c;
+      sd += d;
+      std_ += t * d;
+    }
+    const double den = s * stt - st * st;
+    if (!(s >= 2) || !(std::abs(den) > 1e-12)) return line;
+    line.c1 = (s * stc - st * sc) / den;
+    line.c0 = (sc - line.c1 * st) / s;
+    line.d1 = (s * std_ - st * sd) / den;
+    line.d0 = (sd - line.d1 * st) / s;
+    return line;
   }
 
   // The model moved toward `local` near the bottom: c(v) and d(v) blended with weight
@@ -973,7 +1049,7 @@ class HoughDetector final : public Detector {
   std::vector<Vote> votes_;
   std::vector<LatticePoint> lattice_points_;
   std::vector<LatticePoint> score_points_;
-  std::vector<LatticePoint> profile_points_, run_points_;
+  std::vector<LatticePoint> profile_points_, run_points_, phase_points_;
   std::vector<double> grid_, sparse_;
   std::vector<int> touched_;
   int veg_width_ = 0;

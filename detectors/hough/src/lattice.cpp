@@ -142,6 +142,75 @@ bool fit_lattice(const std::vector<LatticePoint>& points, Lattice& model,
   return true;
 }
 
+bool unwrap_lattice_phase(const std::vector<LatticePoint>& points, Lattice& model,
+                          const UnwrapOptions& options) {
+  if (points.empty()) return false;
+  double v_lo = points.front().v_px, v_hi = v_lo;
+  for (const LatticePoint& p : points) {
+    v_lo = std::min(v_lo, p.v_px);
+    v_hi = std::max(v_hi, p.v_px);
+  }
+  const int y0 = static_cast<int>(std::lround(v_lo));
+  const int n = static_cast<int>(std::lround(v_hi)) - y0 + 1;
+  if (n < 2 || n > 100000) return false;
+  // Per image row: the weighted sum of the points' phase vectors, and their weight.
+  std::vector<double> re(static_cast<std::size_t>(n), 0.0), im(re), mass(re);
+  for (const LatticePoint& p : points) {
+    if (!(p.weight > 0.0) || !(model.d_at(p.v_px) > 0.0)) continue;
+    double r = 0.0;
+    model.nearest(p.u_px, p.v_px, r);
+    const std::size_t i = static_cast<std::size_t>(std::lround(p.v_px) - y0);
+    re[i] += p.weight * std::cos(2.0 * M_PI * r);
+    im[i] += p.weight * std::sin(2.0 * M_PI * r);
+    mass[i] += p.weight;
+  }
+  // Unwrap from the bottom (largest v) up, over the smoothed phase of each image row.
+  const int h = std::max(0, options.smooth_rows);
+  std::vector<double> phase(static_cast<std::size_t>(n), 0.0), weight(phase);
+  bool have_prev = false, slipped = false;
+  double prev = 0.0;
+  for (int i = n - 1; i >= 0; --i) {
+    double sr = 0.0, si = 0.0, sm = 0.0;
+    for (int j = std::max(0, i - h); j <= std::min(n - 1, i + h); ++j) {
+      sr += re[j];
+      si += im[j];
+      sm += mass[j];
+    }
+    const double resultant = std::hypot(sr, si);
+    if (!(mass[i] > 0.0) || resultant < options.min_concentration * sm) continue;
+    double f = std::atan2(si, sr) / (2.0 * M_PI);
+    if (have_prev) f += std::round(prev - f);
+    prev = f;
+    have_prev = true;
+    slipped = slipped || std::abs(f) > 0.5;
+    phase[i] = f;
+    weight[i] = resultant;
+  }
+  if (!slipped) return false;
+  // Least squares in spacings: the correction dc(t) = a0 + a1 t + a2 t^2 (+ a3 t^3).
+  const int m = options.cubic ? 4 : 3;
+  Mat a{};
+  Vec b{};
+  for (int i = 0; i < n; ++i) {
+    if (!(weight[i] > 0.0)) continue;
+    const double v = y0 + i, d = model.d_at(v), t = model.t(v);
+    const double w = weight[i] / (d * d);
+    const double f[4] = {1.0, t, t * t, t * t * t};
+    for (int r = 0; r < m; ++r) {
+      for (int c = 0; c < m; ++c) a[r][c] += w * f[r] * f[c];
+      b[r] += w * f[r] * phase[i] * d;
+    }
+  }
+  for (int r = m; r < kN; ++r) a[r][r] = 1.0;
+  Vec x{};
+  if (!solve(a, b, x)) return false;
+  model.c0 += x[0];
+  model.c1 += x[1];
+  model.c2 += x[2];
+  model.c3 += x[3];
+  return true;
+}
+
 void profile_points(const std::uint8_t* image, int cols, int rows, std::size_t stride, double scale,
                     const Lattice& model, const ProfileOptions& options,
                     std::vector<LatticePoint>& points) {

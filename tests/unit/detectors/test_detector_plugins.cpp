@@ -229,3 +229,20 @@ TEST_CASE("hough picks the tracked row from the bottom of the frame on a near-ti
   REQUIRE(curves.tracked_row >= 0);
   CHECK(row_u(curves.rows[curves.tracked_row], 239) == Approx(99.2).margin(8.0));
 }
+
+// CRBD 195 (a validation image): rows in a strong S. The bottom lattice (tracked_bottom_frac)
+// used to start from the model's tangent at the bottom row, which is more than half a spacing
+// off at mid-height there, and its fit numbered the rows one off: the row left of the right
+// one was tracked (error 0.98). It now starts from the model's secant over the bottom half
+// and is renumbered to the model at the bottom row. Ground truth (crop_row_195.crp, bottom
+// row): rows at 159.5 + 25.8 + k 70.4, so 185.3 (25.8 px from the centre) is tracked.
+TEST_CASE("hough numbers the bottom lattice's rows as the model's on S-curved rows", "[hough]") {
+  const std::string path =
+      std::string(CROPNAV_SHARED_DATA_DIR) + "/real_rows/crbd/images/crop_row_195.JPG";
+  const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
+  REQUIRE(!img.empty());
+  Detections out;
+  make("hough")->detect(view(img, PixelFormat::kBgr8), {}, out);
+  REQUIRE(out.tracked_row >= 0);
+  CHECK(row_u(out.rows[out.tracked_row], 239) == Approx(185.3).margin(8.0));
+}

@@ -192,3 +192,69 @@ TEST_CASE("profile points: nothing from an image without rows or rows too fine",
   cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, fine, po, pts);
   CHECK(pts.empty());  // spacing below min_spacing_px
 }
+
+// Rows with a strong S drift away from a straight start by more than half a spacing toward
+// the top. Each profile point is read around the nearest model row, so the fit alone follows
+// the wrong rows there (it slips by whole rows); the lattice's phase, unwrapped from the
+// bottom up, counts the rows the model crossed and moves it back.
+TEST_CASE("unwrapped lattice phase undoes a slip by whole rows toward the top",
+          "[lattice][profile]") {
+  Lattice t = curved_truth();
+  t.c2 = 150.0;  // 150 t^2 - 120 t^3: 30 px (4 spacings) right at the top
+  t.c3 = -120.0;
+  const std::vector<std::uint8_t> img = index_image(t, 320, 240, 140);
+  Lattice start = t;
+  start.c2 = start.c3 = 0.0;  // the bottom's straight lattice
+  cropnav::hough::ProfileOptions po;
+  po.level_lo = 128;
+  po.level_hi = 200;
+  cropnav::hough::LatticeFitOptions fo;
+  fo.s_bend = true;
+  auto worst_at_top = [&](const Lattice& m) {
+    double worst = 0.0;
+    for (double v = 40.0; v >= 5.0; v -= 5.0)
+      worst = std::max(worst, std::abs(m.u(0, v) - t.u(0, v)) / t.d_at(v));
+    return worst;
+  };
+  std::vector<LatticePoint> pts;
+  Lattice plain = start, unwrapped = start;
+  bool slipped = false;
+  for (int it = 0; it < 4; ++it) {
+    cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, plain, po, pts);
+    REQUIRE(fit_lattice(pts, plain, fo));
+    cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, unwrapped, po, pts);
+    if (cropnav::hough::unwrap_lattice_phase(pts, unwrapped)) {
+      slipped = true;
+      cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, unwrapped, po, pts);
+    }
+    REQUIRE(fit_lattice(pts, unwrapped, fo));
+  }
+  CHECK(slipped);
+  CHECK(worst_at_top(plain) > 0.5);      // whole rows off near the top
+  CHECK(worst_at_top(unwrapped) < 0.1);  // the right rows
+  CHECK(std::abs(unwrapped.u(0, 239.0) - t.u(0, 239.0)) < 1.0);
+}
+
+TEST_CASE("unwrapped lattice phase leaves a model without a slip alone", "[lattice][profile]") {
+  const Lattice t = curved_truth();
+  const std::vector<std::uint8_t> img = index_image(t, 320, 240, 140);
+  Lattice m = t;
+  m.c0 += 0.2 * t.d0;  // 0.2 spacing off at every height: no whole row to undo
+  m.c1 += 0.2 * t.d1;
+  cropnav::hough::ProfileOptions po;
+  po.level_lo = 128;
+  po.level_hi = 200;
+  std::vector<LatticePoint> pts;
+  cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, m, po, pts);
+  const Lattice before = m;
+  CHECK_FALSE(cropnav::hough::unwrap_lattice_phase(pts, m));
+  CHECK(m.c0 == before.c0);
+  CHECK(m.c2 == before.c2);
+  CHECK_FALSE(cropnav::hough::unwrap_lattice_phase({}, m));
+  // A constant 14 px shift is 0.2 spacing at the bottom but 1.75 at the top: undone.
+  Lattice shifted = t;
+  shifted.c0 += 14.0;
+  cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, shifted, po, pts);
+  REQUIRE(cropnav::hough::unwrap_lattice_phase(pts, shifted));
+  CHECK(std::abs(shifted.c_at(10.0) - t.c_at(10.0)) < 0.25 * t.d_at(10.0));
+}

@@ -83,6 +83,23 @@ void profile_points(const std::uint8_t* image, int cols, int rows, std::size_t s
                     const Lattice& model, const ProfileOptions& options,
                     std::vector<LatticePoint>& points);
 
+struct UnwrapOptions {
+  double min_concentration = 0.3;  // image rows whose points' phases agree less: skipped
+  int smooth_rows = 2;             // phase vectors summed over this many image rows each side
+  bool cubic = true;               // the correction of c(v) has a cubic term too
+};
+
+/// Corrects a lattice that slipped by whole rows toward the top. Per image row (points binned
+/// by their rounded v), the lattice's phase is the circular mean of the points' residuals (in
+/// spacings, each weighted); unwrapped from the bottom up it follows rows that drift through
+/// the model by more than half a spacing, which the nearest-row assignment of fit_lattice
+/// cannot see (it takes every row to be the nearest model row). When the unwrapped phase
+/// leaves (-0.5, 0.5] somewhere, c(v) is moved by the weighted least-squares cubic
+/// (quadratic) in t through the unwrapped phase times d(v), and true is returned; else the
+/// model is unchanged (false).
+bool unwrap_lattice_phase(const std::vector<LatticePoint>& points, Lattice& model,
+                          const UnwrapOptions& options = {});
+
 /// Refines `model` in place on `points`. False (model unchanged) when fewer than 3 points are
 /// usable or the refined model is degenerate (spacing below min_spacing_px at a point).
 /// `row_of` (optional): per point the row index it joined, or INT_MIN for an outlier.
