@@ -188,6 +188,12 @@ class RunLoop {
       return stop(StopCode::kInterrupted, "interrupted");
     const double t_s = backend_.now_s();
     if (t_s - t0_s_ >= max_time_s_) return stop(StopCode::kTimeLimit, "time limit");
+    // The time the last command was applied, now known (one period in simulation): a backend
+    // that ticks on its camera's images (ros1) has ticks that far apart, longer after a
+    // dropped image.
+    const double dt_s = tick_interval_s(t_s);
+    if (pending_.valid) nav_.on_command(pending_.command, dt_s, pending_.t_s);
+    pending_.valid = false;
     // A tick on which a camera the navigation asked for had no fresh frame is undone: the
     // navigation would take the missing frame for an empty one (a row end, a lost row).
     // The frames it did get stay used: a frame is an observation once at most.
@@ -219,13 +225,13 @@ class RunLoop {
     }
     VelocityCommand wanted;
     if (observed) {
-      wanted = wanted_command(t_s, o);
+      wanted = wanted_command(t_s, o, dt_s);
       last_wanted_ = wanted;
     } else if (t_s - last_observation_s_ <= frame_hold_s_) {
       // A frame or two missing: keep going as commanded (the window moves by dead reckoning).
       wanted = last_wanted_;
     }  // else: brake to a halt and wait for the camera
-    const VelocityCommand command = limiter_.limit(wanted, dt_s_);
+    const VelocityCommand command = limiter_.limit(wanted, dt_s);
     backend_.command(command);
     sample.v_mps = command.v_mps;
     sample.omega_radps = command.omega_radps;
@@ -235,8 +241,10 @@ class RunLoop {
     sample.crops_in_window = o.crops_in_window;
     result_.record.samples.push_back(sample);
     notify_tick(t_s, o, command, false);
-    // After the observers: they draw the window the navigation used this tick.
-    nav_.on_command(command, dt_s_, t_s);
+    // After the observers (they draw the window the navigation used this tick), at the next
+    // tick, when the time the command is applied is known.
+    pending_ = PendingCommand{true, command, t_s};
+    last_tick_s_ = t_s;
 
     if (field_.valid() && std::isfinite(sample.x_m) &&
         field_.outside_by(sample.x_m, sample.y_m) > margin_m_) {
@@ -300,8 +308,17 @@ class RunLoop {
     return sample;
   }
 
+  /// Time since the last tick: the nominal period when within 1 ppm of it (a simulation's
+  /// clock, whose sums of steps differ from it by rounding only), else as measured.
+  double tick_interval_s(double t_s) const {
+    if (!std::isfinite(last_tick_s_)) return dt_s_;
+    const double measured_s = t_s - last_tick_s_;
+    if (!(measured_s > 0.0) || std::abs(measured_s - dt_s_) <= 1e-6 * dt_s_) return dt_s_;
+    return measured_s;
+  }
+
   /// What the navigation and the controller want, before the limiter.
-  VelocityCommand wanted_command(double t_s, const NavigationOutput& o) {
+  VelocityCommand wanted_command(double t_s, const NavigationOutput& o, double dt_s) {
     if (o.reset_controller) controller_.reset();
     if (!o.servo) return VelocityCommand{o.v_ref_mps, o.omega_radps};
     ControlInput in;
@@ -309,7 +326,7 @@ class RunLoop {
     in.camera = o.camera;
     in.camera_setup = nav_.assumed_camera(o.camera);
     // The speed the robot will actually have this tick (it may still be braking).
-    in.v_ref_mps = limiter_.reachable_speed(o.v_ref_mps, dt_s_);
+    in.v_ref_mps = limiter_.reachable_speed(o.v_ref_mps, dt_s);
     in.max_yaw_rate_radps = robot_.max_yaw_rate_radps;
     in.stamp_s = t_s;
     const ControlOutput out = controller_.compute(in);
@@ -391,6 +408,13 @@ class RunLoop {
   bool frame_missed_ = false;   // this tick asked for a camera without a fresh frame
   CameraId missed_camera_ = CameraId::kFront;
   double last_observation_s_ = 0.0;
+  // The last tick's command, given to the navigation's dead reckoning at the next tick.
+  struct PendingCommand {
+    bool valid = false;
+    VelocityCommand command;
+    double t_s = 0.0;
+  } pending_;
+  double last_tick_s_ = std::numeric_limits<double>::quiet_NaN();
   NavigationOutput last_output_;
   VelocityCommand last_wanted_;
   struct StallPoint {

@@ -20,6 +20,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -39,6 +40,13 @@ namespace {
 
 using SteadyClock = std::chrono::steady_clock;
 
+// An image as it came in: arrival and capture time on the backend clock (wall_s()), and its
+// header stamp (the arrival when it has none): the camera's own timing of its images.
+struct Received {
+  sensor_msgs::ImageConstPtr message;
+  double arrival_s = -1.0, capture_s = -1.0, header_s = -1.0;
+};
+
 struct Camera {
   std::string topic;
   std::string info_topic;
@@ -47,7 +55,11 @@ struct Camera {
   // Latest message and when it arrived (backend clock, s); guarded by Ros1Backend::mutex_.
   sensor_msgs::ImageConstPtr latest;
   double arrival_s = -1.0;
+  double capture_s = -1.0;  // when the latest was taken (backend clock, s), from its header
   std::uint64_t received = 0;
+  // The last images, oldest first: with tick_on_frames each tick takes its own, in order, so a
+  // loop briefly behind (a loaded CPU, images delivered in a burst) skips none.
+  std::deque<Received> recent;
   // The converted frame handed out by grab(), and which message it came from.
   sensor_msgs::ImageConstPtr converted_from;
   Image frame;
@@ -69,6 +81,7 @@ struct Ros1Config {
   std::string node_name = "cropnav";
   std::string master_uri;
   bool require_back_camera = false;
+  bool tick_on_frames = true;
 
   template <class V>
   void visit(V& v) {
@@ -99,6 +112,9 @@ struct Ros1Config {
             "ROS master URI; empty: the ROS_MASTER_URI environment variable");
     v.field("require_back_camera", require_back_camera,
             "fail at start when the back camera topic has no publisher");
+    v.field("tick_on_frames", tick_on_frames,
+            "each control tick starts on the primary camera's next image (the camera runs at "
+            "run.control_rate_hz); false: ticks on the wall clock");
   }
 };
 
@@ -125,6 +141,7 @@ class Ros1Backend final : public Backend {
     node_name_ = c.node_name;
     master_uri_ = c.master_uri;
     require_back_camera_ = c.require_back_camera;
+    tick_on_frames_ = c.tick_on_frames;
     for (const Camera& c : cameras_) {
       if (c.topic.empty()) throw std::invalid_argument("camera topics must not be empty");
     }
@@ -150,10 +167,12 @@ class Ros1Backend final : public Backend {
   }
 
   // The run's clock stops while the loop is held (no images, e-stop): the navigation must not
-  // believe the robot drove on while it stood still.
+  // believe the robot drove on while it stood still. With tick_on_frames a tick's time is when
+  // its image was taken, as in simulation (the frame is rendered at the tick): the
+  // controller's filters then see the camera's intervals, not the transport's jitter.
   double now_s() const override {
     std::lock_guard<std::mutex> lock(mutex_);
-    return wall_s() - held_s_;
+    return tick_on_frames_ ? tick_time_s_ : wall_s() - held_s_;
   }
 
   bool grab(CameraId id, ImageView& frame) override {
@@ -179,12 +198,39 @@ class Ros1Backend final : public Backend {
       }
       const double held_now_s = wall_s() - wait_start_s;
       held_s_ += held_now_s;
+      held_since_image_s_ += held_now_s;
       // The loop was waiting here, not stuck: do not report it as a missing command.
       if (held_now_s > 0.0) last_command_s_ = wall_s();
     }
+    Received chosen;
+    if (!camera.recent.empty()) chosen = camera.recent.back();
+    const bool paired = tick_on_frames_ && tick_framed_ && fresh_locked(camera);
+    if (paired) {
+      // Each camera's image taken with the tick's, as in simulation, where both are rendered
+      // at the tick: the other camera's may come a little later (wait at most half a period
+      // for one taken no more than half a period earlier), and the closest in time is used.
+      // Deciding a row end on a back image a period older than the front one moved the
+      // decision by a tick.
+      auto taken_with_tick = [&] {
+        for (const Received& r : camera.recent)
+          if (r.header_s >= tick_header_s_ - 0.5 * period_s_) return true;
+        return false;
+      };
+      const double wait_until_s = wall_s() + 0.5 * period_s_;
+      while (fatal_.empty() && !stopping_ && !stop_requested() && !taken_with_tick() &&
+             wall_s() < wait_until_s) {
+        wake_.wait_for(lock, std::chrono::milliseconds(2));
+      }
+      for (const Received& r : camera.recent)
+        if (std::abs(r.header_s - tick_header_s_) < std::abs(chosen.header_s - tick_header_s_))
+          chosen = r;
+    }
     if (!fresh_locked(camera) || !fatal_.empty()) return false;
-    const sensor_msgs::ImageConstPtr message = camera.latest;
-    const double arrival_s = camera.arrival_s - held_s_;
+    const sensor_msgs::ImageConstPtr message = chosen.message;
+    // On the run's clock: by the stamps from the tick's image; clock ticks: from the arrival.
+    const double capture_s = paired            ? tick_time_s_ + (chosen.header_s - tick_header_s_)
+                             : tick_on_frames_ ? tick_time_s_ - (wall_s() - chosen.arrival_s)
+                                               : chosen.capture_s - held_s_;
     // Converted under the lock: the camera_info callback may swap the mapper's calibration
     // (a copy or remap of one frame, a few milliseconds at most).
     if (message != camera.converted_from) {
@@ -199,9 +245,9 @@ class Ros1Backend final : public Backend {
         fail_locked(std::string(to_string(id)) + " camera " + camera.topic + ": " + error);
         return false;
       }
-      camera.frame.stamp_s = arrival_s;
       camera.converted_from = message;
     }
+    camera.frame.stamp_s = capture_s;
     frame = camera.frame.view();
     return true;
   }
@@ -219,16 +265,70 @@ class Ros1Backend final : public Backend {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       grabbed_since_step_ = false;
+      period_s_ = dt_s;
     }
-    // Wall-clock pacing: wake at fixed deadlines; after an overrun start again from now
-    // instead of bursting to catch up.
     const auto period =
         std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(dt_s));
+    if (tick_on_frames_) return step_on_frame();
+    // Wall-clock pacing: wake at fixed deadlines; after an overrun start again from now
+    // instead of bursting to catch up.
     next_deadline_ = std::max(next_deadline_ + period, SteadyClock::now());
     std::unique_lock<std::mutex> lock(mutex_);
     // A stop request ends the wait early; the loop then stops the run itself (interrupted).
     wake_.wait_until(lock, next_deadline_, [&] { return !fatal_.empty() || stop_requested(); });
+    tick_framed_ = false;
     return fatal_.empty();
+  }
+
+  // Frame-synchronous ticks: each tick runs on the primary camera's next image, as soon as it
+  // is in, and its time is when that image was taken, as in simulation (a tick renders its
+  // frame). On the wall clock beside a camera of the same rate the tick-to-image phase drifted
+  // and jittered: some images were used twice (an undone tick), others skipped, and each such
+  // tick moved the rate-limited ω by a step (0.15 rad/s on the Husky) from the run on the
+  // same images. Images taken less than half a period after the last tick's are skipped (a
+  // camera faster than the control rate); none within image_timeout_s: the tick runs without
+  // one (the watchdog holds the robot, grab() waits for images).
+  bool step_on_frame() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    const Camera& camera = cameras_[primary_];
+    const auto give_up = last_tick_ + std::chrono::duration_cast<SteadyClock::duration>(
+                                          std::chrono::duration<double>(image_timeout_s_));
+    Received next;
+    wake_.wait_until(lock, give_up, [&] {
+      return !fatal_.empty() || stop_requested() || next_image_locked(camera, next);
+    });
+    const auto now = SteadyClock::now();
+    tick_framed_ = next_image_locked(camera, next);
+    if (tick_framed_) {
+      // The camera's interval since the last tick's image, less the time the loop was held
+      // (the robot stood still); a stamp that jumped: the wall clock's.
+      double interval_s = next.header_s - tick_header_s_ - held_since_image_s_;
+      if (!(interval_s > 0.0 && interval_s < 10.0))
+        interval_s = std::chrono::duration<double>(now - last_tick_).count();
+      tick_time_s_ = std::max(tick_time_s_ + 1e-6, time_at_image_s_ + interval_s);
+      time_at_image_s_ = tick_time_s_;
+      tick_header_s_ = next.header_s;
+      held_since_image_s_ = 0.0;
+    } else {
+      tick_time_s_ += std::chrono::duration<double>(now - last_tick_).count();
+    }
+    last_tick_ = now;
+    next_deadline_ = now;
+    return fatal_.empty();
+  }
+
+  // The oldest image of `camera` for the next tick: taken half a period or more after the
+  // last tick's, and not older than the watchdog's limit (a backlog that old is skipped).
+  bool next_image_locked(const Camera& camera, Received& next) const {
+    for (const Received& r : camera.recent) {
+      // (A stamp that went back by more than a second: the camera's clock was reset.)
+      if ((r.header_s >= tick_header_s_ + 0.5 * period_s_ || r.header_s < tick_header_s_ - 1.0) &&
+          wall_s() - r.arrival_s <= image_timeout_s_) {
+        next = r;
+        return true;
+      }
+    }
+    return false;
   }
 
   double wall_s() const { return std::chrono::duration<double>(SteadyClock::now() - t0_).count(); }
@@ -321,11 +421,13 @@ class Ros1Backend final : public Backend {
     master_monitor_ = std::thread([this] { master_loop(); });
     wait_for_first_image();
     {
-      // The run's clock starts with the first image, not with the wait for it.
+      // The run's clock starts with the first image, not with the wait for it (with
+      // tick_on_frames: when it was taken, the first tick's time).
       std::lock_guard<std::mutex> lock(mutex_);
-      held_s_ = wall_s();
+      held_s_ = tick_on_frames_ ? cameras_[0].capture_s : wall_s();
+      tick_time_s_ = time_at_image_s_ = 0.0;
     }
-    next_deadline_ = SteadyClock::now();
+    next_deadline_ = last_tick_ = SteadyClock::now();
   }
 
   void wait_for_first_image() {
@@ -354,6 +456,9 @@ class Ros1Backend final : public Backend {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       grabbed_since_step_ = false;
+      // The first tick runs on this image.
+      tick_framed_ = true;
+      tick_header_s_ = cameras_[0].recent.back().header_s;
     }
     const std::string back = describe_topic(cameras_[1].topic);
     if (back.rfind("no publisher", 0) == 0) {
@@ -395,8 +500,36 @@ class Ros1Backend final : public Backend {
     Camera& c = cameras_[camera];
     c.latest = message;
     c.arrival_s = wall_s();
+    c.capture_s = capture_time_locked(message->header.stamp, c.arrival_s);
+    const double header_s = message->header.stamp.toSec();
+    c.recent.push_back(
+        Received{message, c.arrival_s, c.capture_s, header_s > 0.0 ? header_s : c.arrival_s});
+    if (c.recent.size() > 8) c.recent.pop_front();
     ++c.received;
     wake_.notify_all();
+  }
+
+  // When an image was taken, on the backend clock, from its header stamp (the transport's
+  // delay and jitter do not belong to the image). Stamped on this machine's ROS clock (a driver
+  // on the robot's PC): capture time as stamped. Another clock (a bag's recorded stamps, a
+  // camera's own clock): the stamps' spacing, aligned so that the quickest image counts as
+  // taken when it arrived, creeping 0.2 ms/s towards later so clock drift does not age the
+  // images. No stamp, or a jump by more than 1 s: the arrival.
+  double capture_time_locked(const ros::Time& header, double arrival_s) {
+    const double header_s = header.toSec();
+    if (!(header_s > 0.0)) return arrival_s;
+    const double age_s = ros::Time::now().toSec() - header_s;
+    if (age_s >= 0.0 && age_s <= 1.0) return arrival_s - age_s;
+    const double offset_s = arrival_s - header_s;
+    if (!stamp_offset_valid_ || std::abs(offset_s - stamp_offset_s_) > 1.0) {
+      stamp_offset_s_ = offset_s;
+      stamp_offset_valid_ = true;
+    } else {
+      stamp_offset_s_ = std::min(
+          stamp_offset_s_ + 2e-4 * std::max(0.0, arrival_s - stamp_offset_at_s_), offset_s);
+    }
+    stamp_offset_at_s_ = arrival_s;
+    return header_s + stamp_offset_s_;
   }
 
   void on_camera_info(int camera, const sensor_msgs::CameraInfoConstPtr& m) {
@@ -526,6 +659,7 @@ class Ros1Backend final : public Backend {
   double image_lost_timeout_s_ = 30.0;
   double master_timeout_s_ = 5.0, master_lost_timeout_s_ = 1.0;
   bool require_back_camera_ = false;
+  bool tick_on_frames_ = true;
 
   // State shared with the ROS callbacks and the watchdog (guarded by mutex_).
   mutable std::mutex mutex_;
@@ -540,9 +674,18 @@ class Ros1Backend final : public Backend {
   VelocityCommand last_command_, last_published_;
   double last_command_s_ = 0.0, last_publish_s_ = -1.0;  // wall_s()
   double held_s_ = 0.0;  // time the loop spent held in grab(), excluded from now_s()
+  double period_s_ = 0.05;  // the control period, from step()
+  // tick_on_frames: this tick runs on an image (else on the clock: none came in time); the
+  // header stamp of the last tick's image, the run's time then, the time held since.
+  bool tick_framed_ = false;
+  double tick_header_s_ = -1e9, time_at_image_s_ = 0.0, held_since_image_s_ = 0.0;
+  double tick_time_s_ = 0.0;  // now_s() with tick_on_frames
+  // Header stamps on another clock: capture = header + offset (capture_time_locked).
+  bool stamp_offset_valid_ = false;
+  double stamp_offset_s_ = 0.0, stamp_offset_at_s_ = 0.0;
 
   SteadyClock::time_point t0_ = SteadyClock::now();
-  SteadyClock::time_point next_deadline_;
+  SteadyClock::time_point next_deadline_, last_tick_;  // last_tick_: when step() returned
   bool ros_started_ = false;
   std::unique_ptr<ros::NodeHandle> node_;
   std::unique_ptr<ros::AsyncSpinner> spinner_;

@@ -154,6 +154,66 @@ TEST_CASE("ros1 drive: watchdog, e-stop and SIGINT each give a zero Twist, motio
   CHECK(std::filesystem::exists(dir + "/out/trajectory.csv"));
 }
 
+namespace {
+
+/// `cropnav drive` beside a peer camera at 18 Hz (the scenario's control rate is 20 Hz: a
+/// camera's rate is never exactly the nominal one). For each interval between two images
+/// (after the first 0.5 s of motion), how many moving Twists came in it; returns the count of
+/// intervals with other than one.
+int intervals_without_one_twist(const std::string& dir, bool tick_on_frames, int& intervals) {
+  RosMaster master(dir);
+  Child peer({CROPNAV_ROS1_PEER, "--log", dir + "/peer.csv", "--rate", "18", "--end", "4.5",
+              "--max-wait", "25"},
+             master.env(), dir + "/peer.log");
+  Child drive(drive_args(dir + "/out", {std::string("backend.params.tick_on_frames=") +
+                                        (tick_on_frames ? "true" : "false")}),
+              with_plugins(master.env()), dir + "/drive.log");
+  REQUIRE(peer.wait(40.0));
+  drive.signal(SIGINT);
+  REQUIRE(drive.wait(5.0));
+  INFO(drive.output());
+  const PeerLog log = read_peer_log(dir + "/peer.csv");
+  std::vector<double> images;
+  for (double t : log.images)
+    if (t > 0.5) images.push_back(t);
+  REQUIRE(images.size() >= 60);
+  intervals = 0;
+  int without_one = 0;
+  for (std::size_t i = 0; i + 1 < images.size(); ++i) {
+    int twists = 0;
+    for (const Twist& t : log.twists)
+      if (moving(t) && t.t_s > images[i] && t.t_s <= images[i + 1]) ++twists;
+    ++intervals;
+    if (twists != 1) ++without_one;
+  }
+  return without_one;
+}
+
+}  // namespace
+
+// On the wall clock beside a camera the tick-to-image phase drifts: some images are used by
+// two ticks (the second undone as stale), others by none, and each such tick moves the
+// rate-limited ω by a step from the run on the same images (the recorded-run drive test
+// passed 2 of 5 times with the s_curve headland). Frame-synchronous ticks use each image once.
+TEST_CASE("ros1 drive: each control tick runs on one new image even off the nominal rate",
+          "[ros1][integration][timing]") {
+  int intervals = 0;
+  const int on_frames =
+      intervals_without_one_twist(scratch_dir("ros1_tick_frames"), true, intervals);
+  INFO("tick_on_frames: " << on_frames << " of " << intervals << " image intervals without "
+                          << "exactly one Twist");
+  // Not none: on the shared 2-core machine (load 15) the loop or the peer was now and then
+  // starved for a few periods (measured 0 to 5 of 69).
+  CHECK(on_frames <= 0.1 * intervals);
+  // The clock at 20 Hz against 18 Hz images: two images a second are used twice (measured 17
+  // of 71 with the jitter).
+  int clock_intervals = 0;
+  const int on_clock =
+      intervals_without_one_twist(scratch_dir("ros1_tick_clock"), false, clock_intervals);
+  INFO("clock: " << on_clock << " of " << clock_intervals);
+  CHECK(on_clock >= 4);
+}
+
 TEST_CASE("ros1 drive: SIGTERM while the e-stop holds the robot ends the run promptly",
           "[ros1][integration]") {
   const std::string dir = scratch_dir("ros1_sigterm_estop");

@@ -59,7 +59,8 @@ struct NavigationConfig {
   // when the robot, braking at braking_decel_mps2 after frame_latency_s, will come to a halt
   // exit_overshoot_m past it. Waiting for the other camera's window to empty instead put the
   // halt one camera view plus the braking distance past the row end (2 m at 1 m/s).
-  double exit_overshoot_m = 1.2;
+  // 1.0 m with the s_curve headland (1.2 m with `reverse`: its sideways move needs the room).
+  double exit_overshoot_m = 1.0;
   double braking_decel_mps2 = 1.0;
   double frame_latency_s = 0.1;
   // |v| while the row end is in view ahead, in exit_row, in enter_row and the first 1.5 m of a
@@ -75,11 +76,9 @@ struct NavigationConfig {
   // `reverse` (the paper's) waits for the reversal and servos on the window line. Doing the
   // whole 0.5 m after the reversal at 1.5/m needs ~1 m of travel: the robot reached the next
   // row with the move unfinished whenever the halt came less than ~1.2 m past the row end.
-  // Off by default (use it with exit_overshoot_m 1.0: 0.83 m of headland on the paper field):
-  // latency and slip no longer throw it off (core/NAVIGATION.md), but `cropnav drive` on a
-  // recorded run matches the simulated commands within tolerance on only ~90 % of the Twists
-  // (the test asks for 90 %): its ω ramps make a one-tick timing offset count.
-  bool s_curve_headland = false;
+  // The default (0.84 m of headland on the paper field, 1.12 m with `reverse` at
+  // exit_overshoot_m 1.2); latency and slip no longer throw it off (core/NAVIGATION.md).
+  bool s_curve_headland = true;
   double exit_shift_share = 0.5;
   double exit_shift_lead_m = 0.15;
   double headland_curvature_per_m = 1.2;  // the S's arcs; below max_curvature_per_m for margin
