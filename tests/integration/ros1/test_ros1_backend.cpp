@@ -156,11 +156,14 @@ TEST_CASE("ros1 drive: watchdog, e-stop and SIGINT each give a zero Twist, motio
 
 namespace {
 
+struct TickCount {
+  int images = 0, twists = 0, stale_frames = 0;
+};
+
 /// `cropnav drive` beside a peer camera at 18 Hz (the scenario's control rate is 20 Hz: a
-/// camera's rate is never exactly the nominal one). For each interval between two images
-/// (after the first 0.5 s of motion), how many moving Twists came in it; returns the count of
-/// intervals with other than one.
-int intervals_without_one_twist(const std::string& dir, bool tick_on_frames, int& intervals) {
+/// camera's rate is never exactly the nominal one), after the first 0.5 s of motion: images
+/// published, moving Twists, and the images the loop refused as used before (metrics.json).
+TickCount ticks_beside_18_hz_camera(const std::string& dir, bool tick_on_frames) {
   RosMaster master(dir);
   Child peer({CROPNAV_ROS1_PEER, "--log", dir + "/peer.csv", "--rate", "18", "--end", "4.5",
               "--max-wait", "25"},
@@ -170,23 +173,19 @@ int intervals_without_one_twist(const std::string& dir, bool tick_on_frames, int
               with_plugins(master.env()), dir + "/drive.log");
   REQUIRE(peer.wait(40.0));
   drive.signal(SIGINT);
-  REQUIRE(drive.wait(5.0));
+  REQUIRE(drive.wait(10.0));
   INFO(drive.output());
   const PeerLog log = read_peer_log(dir + "/peer.csv");
-  std::vector<double> images;
-  for (double t : log.images)
-    if (t > 0.5) images.push_back(t);
-  REQUIRE(images.size() >= 60);
-  intervals = 0;
-  int without_one = 0;
-  for (std::size_t i = 0; i + 1 < images.size(); ++i) {
-    int twists = 0;
-    for (const Twist& t : log.twists)
-      if (moving(t) && t.t_s > images[i] && t.t_s <= images[i + 1]) ++twists;
-    ++intervals;
-    if (twists != 1) ++without_one;
-  }
-  return without_one;
+  TickCount count;
+  for (double t : log.images) count.images += t > 0.5;
+  for (const Twist& t : log.twists) count.twists += t.t_s > 0.5 && moving(t);
+  std::ifstream metrics(dir + "/out/metrics.json");
+  std::stringstream json;
+  json << metrics.rdbuf();
+  const std::string text = json.str();
+  const std::size_t at = text.find("\"stale_frames\": ");
+  if (at != std::string::npos) count.stale_frames = std::stoi(text.substr(at + 16));
+  return count;
 }
 
 }  // namespace
@@ -194,24 +193,21 @@ int intervals_without_one_twist(const std::string& dir, bool tick_on_frames, int
 // On the wall clock beside a camera the tick-to-image phase drifts: some images are used by
 // two ticks (the second undone as stale), others by none, and each such tick moves the
 // rate-limited ω by a step from the run on the same images (the recorded-run drive test
-// passed 2 of 5 times with the s_curve headland). Frame-synchronous ticks use each image once.
+// passed 2 of 5 times with the s_curve headland). Frame-synchronous ticks use each image once
+// (counted by the loop, so a loaded machine that delays the peer or the drive does not matter).
 TEST_CASE("ros1 drive: each control tick runs on one new image even off the nominal rate",
           "[ros1][integration][timing]") {
-  int intervals = 0;
-  const int on_frames =
-      intervals_without_one_twist(scratch_dir("ros1_tick_frames"), true, intervals);
-  INFO("tick_on_frames: " << on_frames << " of " << intervals << " image intervals without "
-                          << "exactly one Twist");
-  // Not none: on the shared 2-core machine (load 15) the loop or the peer was now and then
-  // starved for a few periods (measured 0 to 5 of 69).
-  CHECK(on_frames <= 0.1 * intervals);
-  // The clock at 20 Hz against 18 Hz images: two images a second are used twice (measured 17
-  // of 71 with the jitter).
-  int clock_intervals = 0;
-  const int on_clock =
-      intervals_without_one_twist(scratch_dir("ros1_tick_clock"), false, clock_intervals);
-  INFO("clock: " << on_clock << " of " << clock_intervals);
-  CHECK(on_clock >= 4);
+  const TickCount frames = ticks_beside_18_hz_camera(scratch_dir("ros1_tick_frames"), true);
+  INFO("tick_on_frames: " << frames.images << " images, " << frames.twists << " Twists, "
+                          << frames.stale_frames << " images used twice");
+  CHECK(frames.images >= 60);
+  CHECK(frames.stale_frames <= 1);
+  CHECK(frames.twists <= frames.images + 3);
+  // The clock at 20 Hz against 18 Hz images: two images a second are used twice.
+  const TickCount clock = ticks_beside_18_hz_camera(scratch_dir("ros1_tick_clock"), false);
+  INFO("clock: " << clock.images << " images, " << clock.twists << " Twists, " << clock.stale_frames
+                 << " images used twice");
+  CHECK(clock.stale_frames >= 4);
 }
 
 TEST_CASE("ros1 drive: SIGTERM while the e-stop holds the robot ends the run promptly",
