@@ -154,6 +154,62 @@ TEST_CASE("ros1 drive: watchdog, e-stop and SIGINT each give a zero Twist, motio
   CHECK(std::filesystem::exists(dir + "/out/trajectory.csv"));
 }
 
+namespace {
+
+struct TickCount {
+  int images = 0, twists = 0, stale_frames = 0;
+};
+
+/// `cropnav drive` beside a peer camera at 18 Hz (the scenario's control rate is 20 Hz: a
+/// camera's rate is never exactly the nominal one), after the first 0.5 s of motion: images
+/// published, moving Twists, and the images the loop refused as used before (metrics.json).
+TickCount ticks_beside_18_hz_camera(const std::string& dir, bool tick_on_frames) {
+  RosMaster master(dir);
+  Child peer({CROPNAV_ROS1_PEER, "--log", dir + "/peer.csv", "--rate", "18", "--end", "4.5",
+              "--max-wait", "25"},
+             master.env(), dir + "/peer.log");
+  Child drive(drive_args(dir + "/out", {std::string("backend.params.tick_on_frames=") +
+                                        (tick_on_frames ? "true" : "false")}),
+              with_plugins(master.env()), dir + "/drive.log");
+  REQUIRE(peer.wait(40.0));
+  drive.signal(SIGINT);
+  REQUIRE(drive.wait(10.0));
+  INFO(drive.output());
+  const PeerLog log = read_peer_log(dir + "/peer.csv");
+  TickCount count;
+  for (double t : log.images) count.images += t > 0.5;
+  for (const Twist& t : log.twists) count.twists += t.t_s > 0.5 && moving(t);
+  std::ifstream metrics(dir + "/out/metrics.json");
+  std::stringstream json;
+  json << metrics.rdbuf();
+  const std::string text = json.str();
+  const std::size_t at = text.find("\"stale_frames\": ");
+  if (at != std::string::npos) count.stale_frames = std::stoi(text.substr(at + 16));
+  return count;
+}
+
+}  // namespace
+
+// On the wall clock beside a camera the tick-to-image phase drifts: some images are used by
+// two ticks (the second undone as stale), others by none, and each such tick moves the
+// rate-limited ω by a step from the run on the same images (the recorded-run drive test
+// passed 2 of 5 times with the s_curve headland). Frame-synchronous ticks use each image once
+// (counted by the loop, so a loaded machine that delays the peer or the drive does not matter).
+TEST_CASE("ros1 drive: each control tick runs on one new image even off the nominal rate",
+          "[ros1][integration][timing]") {
+  const TickCount frames = ticks_beside_18_hz_camera(scratch_dir("ros1_tick_frames"), true);
+  INFO("tick_on_frames: " << frames.images << " images, " << frames.twists << " Twists, "
+                          << frames.stale_frames << " images used twice");
+  CHECK(frames.images >= 60);
+  CHECK(frames.stale_frames <= 1);
+  CHECK(frames.twists <= frames.images + 3);
+  // The clock at 20 Hz against 18 Hz images: two images a second are used twice.
+  const TickCount clock = ticks_beside_18_hz_camera(scratch_dir("ros1_tick_clock"), false);
+  INFO("clock: " << clock.images << " images, " << clock.twists << " Twists, " << clock.stale_frames
+                 << " images used twice");
+  CHECK(clock.stale_frames >= 4);
+}
+
 TEST_CASE("ros1 drive: SIGTERM while the e-stop holds the robot ends the run promptly",
           "[ros1][integration]") {
   const std::string dir = scratch_dir("ros1_sigterm_estop");
