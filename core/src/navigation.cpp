@@ -73,6 +73,12 @@ constexpr double kHeadingGainPerS = 3.0;  // s_curve: yaw rate per radian of hea
 // s_curve: the robot is on the next row (the controller takes over) within these of its line.
 constexpr double kOnLineM = 0.03;
 constexpr double kOnLineSlope = 0.05;
+// Looking for the row after a gap in the camera we left: crops within this share of the row
+// spacing of the dead-reckoned window, on a line within this slope of it, at least this many
+// (and their ground area at least as many times row_min_area_m2).
+constexpr double kGapSearchShare = 0.4;
+constexpr double kGapSearchSlope = 0.3;
+constexpr int kGapSearchMinCrops = 3;
 // The scheme works in the rectified image (same K, no distortion): detections are undistorted
 // on the way in, so rows are straight lines and the feature is a pinhole one.
 CameraSetup assumed(CameraSetup camera, const NavigationConfig& config) {
@@ -602,6 +608,57 @@ double Navigation::headland_omega(const GroundWindow& line, double direction,
                     omega_max);
 }
 
+bool Navigation::find_row_near_window(CameraId camera, const Selection& sel) {
+  // Candidates: every crop within kGapSearchShare of a spacing of the window line (the
+  // neighbouring rows stay outside even with the window that far off).
+  const CameraSetup& setup = assumed_camera(camera);
+  const double band_m = kGapSearchShare * row_spacing_for_shift_m();
+  std::vector<double> xs, rs, areas;
+  for (const std::vector<GroundCrop>* crops : {&sel.inside, &sel.outside})
+    for (const GroundCrop& c : *crops) {
+      const double r = window_.lateral_of(c.x_m, c.y_m);
+      if (std::abs(r) > band_m) continue;
+      xs.push_back(c.x_m);
+      rs.push_back(r);
+      areas.push_back(ground_area_m2(setup, c));
+    }
+  // Every pair of crops spread along the row and near the window's direction proposes a line;
+  // the one with the most inlier area wins (deterministic, a few dozen crops at most).
+  const size_t n = xs.size();
+  double best_area_m2 = 0.0;
+  std::vector<size_t> best;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) {
+      if (std::abs(xs[j] - xs[i]) < 0.5 * kMinSlopeSpanM) continue;
+      const double slope = (rs[j] - rs[i]) / (xs[j] - xs[i]);
+      if (std::abs(slope) > kGapSearchSlope) continue;
+      double area_m2 = 0.0;
+      std::vector<size_t> inliers;
+      for (size_t k = 0; k < n; ++k)
+        if (std::abs(rs[k] - (rs[i] + slope * (xs[k] - xs[i]))) <= config_.fit_inlier_m) {
+          inliers.push_back(k);
+          area_m2 += areas[k];
+        }
+      if (area_m2 > best_area_m2) {
+        best_area_m2 = area_m2;
+        best = std::move(inliers);
+      }
+    }
+  // A row, not a few weeds lined up by chance: several crops spread along the view, with the
+  // ground area of several plants (scattered weeds in a 5 cm band stay well below one).
+  if (static_cast<int>(best.size()) < kGapSearchMinCrops) return false;
+  if (best_area_m2 < kGapSearchMinCrops * config_.row_min_area_m2) return false;
+  std::vector<double> in_x, in_r;
+  for (size_t k : best) {
+    in_x.push_back(xs[k]);
+    in_r.push_back(rs[k]);
+  }
+  if (*std::max_element(in_x.begin(), in_x.end()) - *std::min_element(in_x.begin(), in_x.end()) <
+      kMinSlopeSpanM)
+    return false;
+  return correct_line(in_x, in_r, kGapSearchMinCrops, config_.fit_inlier_m, window_);
+}
+
 bool Navigation::resume_after_gap(double stamp_s, const DetectionSource& detect, Selection& sel,
                                   NavigationOutput& out) {
   const CameraId secondary = other(camera_);
@@ -609,8 +666,24 @@ bool Navigation::resume_after_gap(double stamp_s, const DetectionSource& detect,
   Selection sel2;
   const bool seen = detect(secondary, second);
   if (seen) sel2 = select(secondary, second);
-  if (!seen || static_cast<int>(sel2.inside.size()) < std::max(1, config_.min_crops_for_fit))
-    return false;
+  const int needed = std::max(1, config_.min_crops_for_fit);
+  if (!seen) return false;
+  if (static_cast<int>(sel2.inside.size()) < needed) {
+    // The window was dead-reckoned, and last fitted on the far edge of the other camera's view
+    // (the last plants before the gap, 1-2 m behind): its line is centimetres off there but
+    // 0.1-0.15 m off and 0.1 turned where this camera looks, past the gap. A 0.9 m gap was
+    // taken for the row end with the plants after it in view beside the window, and the
+    // shifted window drifted onto the row after next (gap_runs.yaml, Husky: 2 of 4 rows).
+    // Look for the row near the window instead, and move the window onto it.
+    if (!dead_reckoning_) return false;
+    const GroundWindow before = window_;
+    if (!find_row_near_window(secondary, sel2)) return false;
+    sel2 = select(secondary, second);
+    if (static_cast<int>(sel2.inside.size()) < needed) {
+      window_ = before;
+      return false;
+    }
+  }
   camera_ = secondary;
   transition(stamp_s, NavState::kFollowRow,
              "row seen again by the " + std::string(to_string(camera_)) + " camera: it was a gap");

@@ -747,3 +747,104 @@ TEST_CASE("navigation: rows on a 10 m arc, every row and a clean finish", "[navi
   // Two row changes, no row found beyond the last one.
   CHECK(result.metrics.maneuvers_m.size() == 2);
 }
+
+namespace {
+
+/// Scripted row with a 1.1 m gap (plants every 0.1 m up to x = 2 m, again from 3.1 m), the
+/// robot driving along it at 0.5 m/s from x = 0. In exit_row the back camera sees the plants
+/// before the gap drifting to `back_drift_m` beside the robot (the window follows them); at
+/// the halt the front camera sees `after_gap` (robot-frame detections). Returns the
+/// navigation after the exit_row decision.
+Navigation exit_past_gap(double back_drift_m,
+                         const std::function<Detections(double robot_x_m)>& after_gap) {
+  const CameraSetup front_cam = camera(false), back_cam = camera(true);
+  Navigation nav(test_config(), front_cam, back_cam);
+  const double dt = 0.05;
+  int exit_ticks = 0;
+  for (int tick = 0; tick < 300; ++tick) {
+    if (nav.state() == NavState::kExitRow) ++exit_ticks;
+    if (exit_ticks > 0 && nav.state() != NavState::kExitRow) break;
+    const double robot_x_m = 0.5 * dt * tick;
+    const double drift_m = std::min(back_drift_m, 0.01 * exit_ticks);
+    nav.update(tick * dt, [&](CameraId id, Detections& out) {
+      const CameraSetup& cam = id == CameraId::kFront ? front_cam : back_cam;
+      out.clear();
+      if (id == CameraId::kFront && exit_ticks > 0) {
+        out = after_gap(robot_x_m);
+        return true;
+      }
+      const double lateral_m = id == CameraId::kBack ? drift_m : 0.0;
+      for (double px = 0.0; px <= 2.0 + 1e-9; px += 0.1) {
+        double u, v;
+        if (project_robot_point(cam, Vec3{px - robot_x_m, lateral_m, 0.0}, u, v) && u >= 0 &&
+            u <= 639 && v >= 0 && v <= 479) {
+          const double px_per_m = lateral_shift_px(cam, 1.0, v);  // a 3 cm plant's area
+          out.plants.push_back({u, v, M_PI * 0.03 * 0.03 * px_per_m * px_per_m});
+        }
+      }
+      return true;
+    });
+    nav.on_command(VelocityCommand{0.5, 0.0}, dt);
+  }
+  return nav;
+}
+
+/// The row after the gap (x >= 3.1 m) as the front camera sees it from robot_x_m.
+Detections row_after_gap(double robot_x_m) {
+  const CameraSetup cam = camera(false);
+  Detections d;
+  for (double px = 3.1; px <= 6.0 + 1e-9; px += 0.1) {
+    double u, v;
+    if (project_robot_point(cam, Vec3{px - robot_x_m, 0.0, 0.0}, u, v) && u >= 0 && u <= 639 &&
+        v >= 0 && v <= 479) {
+      const double px_per_m = lateral_shift_px(cam, 1.0, v);
+      d.plants.push_back({u, v, M_PI * 0.03 * 0.03 * px_per_m * px_per_m});
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("navigation: after a gap the row is found beside a drifted window",
+          "[navigation][row_end]") {
+  // gap_runs.yaml (Husky, seed 0): in exit_row the window was fitted on the last plants at the
+  // far edge of the back camera's view and came out 0.1-0.15 m beside the row where the front
+  // camera looks. At the halt the front camera saw the plants after a 0.9 m gap, all outside
+  // the window: taken for the row end, the shifted window drifted onto the row after next
+  // (2 of 4 rows). Here the window follows the back camera's row to 0.17 m beside the row the
+  // front camera sees after the gap.
+  Navigation nav = exit_past_gap(0.17, row_after_gap);
+  std::string log;
+  for (const auto& e : nav.events()) log += format_event(e) + "\n";
+  INFO(log);
+  CHECK(log.find("it was a gap") != std::string::npos);
+  CHECK(nav.state() == NavState::kFollowRow);
+  CHECK(nav.camera() == CameraId::kFront);
+  // The window is back on the row the front camera sees.
+  CHECK(std::abs(nav.window().offset_m) < 0.03);
+  CHECK(std::abs(nav.window().slope) < 0.05);
+}
+
+TEST_CASE("navigation: weed-sized blobs beside a drifted window after the row end are no row",
+          "[navigation][row_end]") {
+  // The same drifted window at a real row end: the search beside the window must not take a
+  // line of weed-sized blobs (1.5 cm, eight of them where the row would go on) for the row.
+  Navigation nav = exit_past_gap(0.17, [](double) {
+    const CameraSetup cam = camera(false);
+    Detections d;
+    for (double x = 0.3; x <= 1.0 + 1e-9; x += 0.1) {
+      double u, v;
+      if (!project_robot_point(cam, Vec3{x, 0.0, 0.0}, u, v)) continue;
+      if (u < 0 || u > 639 || v < 0 || v > 479) continue;
+      const double px_per_m = lateral_shift_px(cam, 1.0, v);
+      d.plants.push_back({u, v, M_PI * 0.015 * 0.015 * px_per_m * px_per_m});
+    }
+    return d;
+  });
+  std::string log;
+  for (const auto& e : nav.events()) log += format_event(e) + "\n";
+  INFO(log);
+  CHECK(log.find("it was a gap") == std::string::npos);
+  CHECK(nav.state() == NavState::kEnterRow);
+}

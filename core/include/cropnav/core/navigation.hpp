@@ -331,6 +331,9 @@ class Navigation {
   /// s_curve headland, enter_row: crops of the row just left (one spacing back from the window)
   /// move the window to one spacing beside them; false when too few are seen.
   bool track_row_left(const Selection& selection);
+  /// After a gap: a row of crops in camera `id` near the window line (the dead-reckoned window
+  /// may have drifted off it); moves the window onto it. False when none looks like a row.
+  bool find_row_near_window(CameraId id, const Selection& selection);
   /// The camera we left sees the row again: back to follow_row with it (it was a gap).
   bool resume_after_gap(double stamp_s, const DetectionSource& detect, Selection& sel,
                         NavigationOutput& out);
