@@ -660,7 +660,7 @@ bool Navigation::find_row_near_window(CameraId camera, const Selection& sel) {
 }
 
 bool Navigation::resume_after_gap(double stamp_s, const DetectionSource& detect, Selection& sel,
-                                  NavigationOutput& out) {
+                                  NavigationOutput& out, bool row_like_only) {
   const CameraId secondary = other(camera_);
   Detections second;
   Selection sel2;
@@ -668,7 +668,7 @@ bool Navigation::resume_after_gap(double stamp_s, const DetectionSource& detect,
   if (seen) sel2 = select(secondary, second);
   const int needed = std::max(1, config_.min_crops_for_fit);
   if (!seen) return false;
-  if (static_cast<int>(sel2.inside.size()) < needed) {
+  if (row_like_only || static_cast<int>(sel2.inside.size()) < needed) {
     // The window was dead-reckoned, and last fitted on the far edge of the other camera's view
     // (the last plants before the gap, 1-2 m behind): its line is centimetres off there but
     // 0.1-0.15 m off and 0.1 turned where this camera looks, past the gap. A 0.9 m gap was
@@ -815,6 +815,14 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
         // every frame of the move (a 0.9 m gap was taken for the end and the robot came back
         // to the row 0.25 m off it).
         if (exit_shift_started_ && resume_after_gap(stamp_s, detect, sel, out)) break;
+        // The reverse path asks on every frame too, but only a row-like line of crops counts
+        // before the halt: after a gap a short, sparse stretch of the row (its last plants)
+        // passed the camera we left on the way out, and at the halt it looked beyond the row's
+        // real end (gap_runs.yaml seed 1, Husky: 0.9 m gap, then 4 plants: taken for the end,
+        // the next two rows were entered 0.9 m late).
+        if (!exit_shift_started_ && dead_reckoning_ && row_end_known_ &&
+            resume_after_gap(stamp_s, detect, sel, out, true))
+          break;
       }
       if (empty_frames_ < switch_frames) break;
       // With dead reckoning the planned halt decides (above): an empty window this early may

@@ -848,3 +848,34 @@ TEST_CASE("navigation: weed-sized blobs beside a drifted window after the row en
   CHECK(log.find("it was a gap") == std::string::npos);
   CHECK(nav.state() == NavState::kEnterRow);
 }
+
+TEST_CASE("navigation: a gap before a row's short last stretch is not its end",
+          "[navigation][row_end]") {
+  // gap_runs.yaml (Husky, seed 1): a 0.9 m gap, then the row's last 0.5 m. The camera we left
+  // was asked only at the halt, 1 m past the last plant before the gap, when it looked beyond
+  // the last stretch: taken for the row end, the shift came 1.2 m early and the next row was
+  // entered 1.2 m into it (its first plants missed). Now that camera is asked on every frame
+  // on the way out, for a row-like line of crops.
+  const RunResult result = kinematic_run(2, 4.0, 0.5, [](KinematicWorldEdit& e) {
+    auto& plants = e.world.truth.plants;
+    plants.erase(std::remove_if(plants.begin(), plants.end(),
+                                [](const GroundTruthPlant& p) {
+                                  return p.row == 0 &&
+                                         ((p.x_m > 2.0 && p.x_m < 2.9) || p.x_m > 3.5);
+                                }),
+                 plants.end());
+    // The last stretch: four plants of 4 cm (the sim's crops; the test field's are 3 cm).
+    for (GroundTruthPlant& p : plants)
+      if (p.row == 0 && p.x_m > 2.9) p.radius_m = 0.04;
+  });
+  const std::string log = event_log(result);
+  INFO(log);
+  CHECK(log.find("it was a gap") != std::string::npos);
+  CHECK(result.stop.code == StopCode::kFieldDone);
+  CHECK(result.metrics.completed);
+  CHECK(result.metrics.rows_visited == 2);
+  REQUIRE(result.metrics.rows.size() == 2);
+  // Before: 12 missed. The next row goes on 0.5 m past this row's last plant, and the halt
+  // 1 m past that plant reaches it with the sideways move unfinished: its last 2 are missed.
+  CHECK(result.metrics.rows[1].missed <= 2);
+}

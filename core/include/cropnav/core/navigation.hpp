@@ -335,8 +335,10 @@ class Navigation {
   /// may have drifted off it); moves the window onto it. False when none looks like a row.
   bool find_row_near_window(CameraId id, const Selection& selection);
   /// The camera we left sees the row again: back to follow_row with it (it was a gap).
+  /// row_like_only: only a line found by find_row_near_window() counts, not any crops that
+  /// fill the window.
   bool resume_after_gap(double stamp_s, const DetectionSource& detect, Selection& sel,
-                        NavigationOutput& out);
+                        NavigationOutput& out, bool row_like_only = false);
   /// The exit_row decision: shift to the next row, or resume following after a gap.
   void leave_row(double stamp_s, const DetectionSource& detect, const Detections& primary,
                  Selection& selection, NavigationOutput& out, const std::string& why);
