@@ -668,21 +668,29 @@ bool Navigation::resume_after_gap(double stamp_s, const DetectionSource& detect,
   if (seen) sel2 = select(secondary, second);
   const int needed = std::max(1, config_.min_crops_for_fit);
   if (!seen) return false;
-  if (row_like_only || static_cast<int>(sel2.inside.size()) < needed) {
+  if (row_like_only) {
     // The window was dead-reckoned, and last fitted on the far edge of the other camera's view
     // (the last plants before the gap, 1-2 m behind): its line is centimetres off there but
     // 0.1-0.15 m off and 0.1 turned where this camera looks, past the gap. A 0.9 m gap was
     // taken for the row end with the plants after it in view beside the window, and the
     // shifted window drifted onto the row after next (gap_runs.yaml, Husky: 2 of 4 rows).
-    // Look for the row near the window instead, and move the window onto it.
-    if (!dead_reckoning_) return false;
+    // Look for the row near the window instead, and move the window onto it; only when found
+    // on frames_to_enter frames running (noise blobs line up by chance, in one frame: with
+    // row_min_area_m2 off the robot turned back onto noise at the first frame of exit_row).
     const GroundWindow before = window_;
-    if (!find_row_near_window(secondary, sel2)) return false;
-    sel2 = select(secondary, second);
-    if (static_cast<int>(sel2.inside.size()) < needed) {
+    const bool found = find_row_near_window(secondary, sel2);
+    if (found) sel2 = select(secondary, second);
+    if (!found || static_cast<int>(sel2.inside.size()) < needed) {
+      window_ = before;
+      gap_row_frames_ = 0;
+      return false;
+    }
+    if (++gap_row_frames_ < std::max(1, config_.frames_to_enter)) {
       window_ = before;
       return false;
     }
+  } else if (static_cast<int>(sel2.inside.size()) < needed) {
+    return false;
   }
   camera_ = secondary;
   transition(stamp_s, NavState::kFollowRow,
@@ -730,7 +738,10 @@ void Navigation::leave_row(double stamp_s, const DetectionSource& detect, const 
 
 void Navigation::transition(double stamp_s, NavState to, const std::string& detail) {
   events_.push_back(NavigationEvent{stamp_s, state_, to, camera_, detail});
-  if (to == NavState::kExitRow && state_ != NavState::kExitRow) exit_travel_m_ = 0.0;
+  if (to == NavState::kExitRow && state_ != NavState::kExitRow) {
+    exit_travel_m_ = 0.0;
+    gap_row_frames_ = 0;
+  }
   state_ = to;
 }
 
@@ -820,8 +831,10 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
         // passed the camera we left on the way out, and at the halt it looked beyond the row's
         // real end (gap_runs.yaml seed 1, Husky: 0.9 m gap, then 4 plants: taken for the end,
         // the next two rows were entered 0.9 m late).
+        // Only with the area evidence on: without it any three blobs in line are a "row"
+        // (noise with row_min_area_m2 0 turned the robot back onto a row it had to leave).
         if (!exit_shift_started_ && dead_reckoning_ && row_end_known_ &&
-            resume_after_gap(stamp_s, detect, sel, out, true))
+            config_.row_min_area_m2 > 0.0 && resume_after_gap(stamp_s, detect, sel, out, true))
           break;
       }
       if (empty_frames_ < switch_frames) break;

@@ -335,8 +335,8 @@ class Navigation {
   /// may have drifted off it); moves the window onto it. False when none looks like a row.
   bool find_row_near_window(CameraId id, const Selection& selection);
   /// The camera we left sees the row again: back to follow_row with it (it was a gap).
-  /// row_like_only: only a line found by find_row_near_window() counts, not any crops that
-  /// fill the window.
+  /// row_like_only: only a line found by find_row_near_window() on frames_to_enter frames
+  /// running counts, not any crops that fill the window.
   bool resume_after_gap(double stamp_s, const DetectionSource& detect, Selection& sel,
                         NavigationOutput& out, bool row_like_only = false);
   /// The exit_row decision: shift to the next row, or resume following after a gap.
@@ -357,6 +357,7 @@ class Navigation {
   int enter_frames_ = 0;
   double blind_distance_m_ = 0.0;  // along the row axis, in the direction of travel
   double exit_travel_m_ = 0.0;     // |path| driven in exit_row (dead reckoning)
+  int gap_row_frames_ = 0;         // exit_row: frames running the row was found after a gap
   double row_end_x_m_ = 0.0;       // x_R of the row's last plant (dead reckoning)
   bool row_end_known_ = false;
   double speed_now_mps_ = 0.0;       // |v| of the last command
