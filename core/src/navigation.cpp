@@ -350,9 +350,7 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
     window_.offset_m = my - window_.slope * move.mx;
     anchor_x_m_ = move.mx;
   }
-  // The refit is the row's position, not the controller's line: as when clamped, the
-  // controller servos on the window.
-  if (clamped || used == &gated_fit) window_feature(camera, out);
+  if (clamped) window_feature(camera, out);
   return true;
 }
 
