@@ -233,6 +233,19 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
   const RowFit fit = fit_window(camera, sel);
   if (!fit.ok) return false;
 
+  out.feature = row_feature_from_line(fit.a_px, fit.b, setup.intrinsics);
+  out.has_feature = true;
+  out.lateral_error = bottom_crossing_x(out.feature, setup.intrinsics);
+
+  // Move the window onto the row: slope from the fitted line on the ground, offset through
+  // the inliers' mean ground position.
+  // The slope is only trusted from crops spread along the row: a few crops at the far edge of
+  // the view give a wild slope, and the offset (at x_R = 0) would swing with it.
+  double x_lo = sel.inside[0].x_m, x_hi = x_lo;
+  for (const GroundCrop& c : sel.inside) {
+    x_lo = std::min(x_lo, c.x_m);
+    x_hi = std::max(x_hi, c.x_m);
+  }
   // Persistence: the window is dead-reckoned with the commands (and shifted by the row spacing
   // at a row end), so the row can only drift from it by odometry error and the spacing's
   // spread. A fit that moves it further in one frame (weeds lined up beside a few crops, the
@@ -248,107 +261,44 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
   const bool bounded = config_.row_max_step_m > 0.0 && !settling &&
                        (state_ != NavState::kEnterRow || rows_followed_ > 0);
   const GroundWindow before = window_;
-
-  // Where a fit would move the window: slope from the fitted line on the ground, offset
-  // through the inliers' mean ground position. The slope is only trusted from crops spread
-  // along the row: a few crops at the far edge of the view give a wild slope, and the offset
-  // (at x_R = 0) would swing with it.
-  struct Move {
-    bool has_slope = false;
-    double slope = 0.0;
-    bool has_position = false;
-    double mx = 0.0, my = 0.0;
-  };
-  const auto move_for = [&](const Selection& s, const RowFit& f) {
-    Move m;
-    double x_lo = s.inside[0].x_m, x_hi = x_lo;
-    for (const GroundCrop& c : s.inside) {
-      x_lo = std::min(x_lo, c.x_m);
-      x_hi = std::max(x_hi, c.x_m);
-    }
-    Vec3 g0, g1;
-    if (x_hi - x_lo >= kMinSlopeSpanM && f.inlier_count >= 3 && f.v_max_px - f.v_min_px > 1.0 &&
-        pixel_to_ground(setup, f.u_at(f.v_max_px), f.v_max_px, g0) &&
-        pixel_to_ground(setup, f.u_at(f.v_min_px), f.v_min_px, g1)) {
-      s.since_frame.to_now(g0.x, g0.y);
-      s.since_frame.to_now(g1.x, g1.y);
-      if (std::abs(g1.x - g0.x) > 1e-6) {
-        m.has_slope = true;
-        m.slope = std::clamp((g1.y - g0.y) / (g1.x - g0.x), -1.0, 1.0);
-      }
-    }
-    int n = 0;
-    for (size_t i = 0; i < s.inside.size(); ++i) {
-      if (!f.inlier[i]) continue;
-      m.mx += s.inside[i].x_m;
-      m.my += s.inside[i].y_m;
-      ++n;
-    }
-    if (n > 0) {
-      m.has_position = true;
-      m.mx /= n;
-      m.my /= n;
-    }
-    return m;
-  };
-  const auto within_bounds = [&](const Move& m) {
-    return (!m.has_slope || std::abs(m.slope - before.slope) <= config_.row_max_slope_step) &&
-           (!m.has_position ||
-            std::abs(m.my - (before.offset_m + before.slope * m.mx)) <= config_.row_max_step_m);
-  };
-
-  Move move = move_for(sel, fit);
-  const RowFit* used = &fit;
-  RowFit gated_fit;
-  if (bounded && !within_bounds(move)) {
-    // The whole window's fit jumps (a weed patch beside the row outweighs the crops on it):
-    // refit on the crops within fit_inlier_m of the dead-reckoned line alone, and take that
-    // fit when it stays within the bounds. Only clamping towards the jump let it pull the
-    // window 0.05 in slope a frame, frame after frame, until the robot followed the patch onto
-    // the neighbouring row (stress/weeds_patchy.yaml, Husky: 1 of 4 rows). A refit that jumps
-    // too (slip, a bending row) is not taken: clamping towards a refit confined to the old
-    // line held the window off bending rows (weeds_uniform.yaml, Husky: 4/4 to 2/4).
-    Selection gated;
-    gated.since_frame = sel.since_frame;
-    for (const GroundCrop& c : sel.inside)
-      if (std::abs(before.lateral_of(c.x_m, c.y_m)) <= config_.fit_inlier_m)
-        gated.inside.push_back(c);
-    if (static_cast<int>(gated.inside.size()) >= std::max(2, config_.min_crops_for_fit)) {
-      gated_fit = fit_window(camera, gated);
-      if (gated_fit.ok) {
-        const Move gated_move = move_for(gated, gated_fit);
-        if (within_bounds(gated_move)) {
-          move = gated_move;
-          used = &gated_fit;
-        }
-      }
-    }
-  }
-
-  out.feature = row_feature_from_line(used->a_px, used->b, setup.intrinsics);
-  out.has_feature = true;
-  out.lateral_error = bottom_crossing_x(out.feature, setup.intrinsics);
-
   bool clamped = false;
-  if (move.has_slope) {
-    double slope = move.slope;
-    if (bounded && std::abs(slope - before.slope) > config_.row_max_slope_step) {
-      slope = before.slope + std::copysign(config_.row_max_slope_step, slope - before.slope);
+  Vec3 g0, g1;
+  if (x_hi - x_lo >= kMinSlopeSpanM && fit.inlier_count >= 3 && fit.v_max_px - fit.v_min_px > 1.0 &&
+      pixel_to_ground(setup, fit.u_at(fit.v_max_px), fit.v_max_px, g0) &&
+      pixel_to_ground(setup, fit.u_at(fit.v_min_px), fit.v_min_px, g1)) {
+    sel.since_frame.to_now(g0.x, g0.y);
+    sel.since_frame.to_now(g1.x, g1.y);
+    if (std::abs(g1.x - g0.x) > 1e-6) {
+      double slope = std::clamp((g1.y - g0.y) / (g1.x - g0.x), -1.0, 1.0);
+      if (bounded && std::abs(slope - before.slope) > config_.row_max_slope_step) {
+        slope = before.slope + std::copysign(config_.row_max_slope_step, slope - before.slope);
+        clamped = true;
+      }
+      window_.slope = slope;
+    } else if (bounded) {
       clamped = true;
     }
-    window_.slope = slope;
   } else if (bounded) {
     clamped = true;  // too few or too close crops for a slope: the fit's line is no better
   }
-  if (move.has_position) {
-    double my = move.my;
-    const double predicted_y = before.offset_m + before.slope * move.mx;
+  double mx = 0.0, my = 0.0;
+  int n = 0;
+  for (size_t i = 0; i < sel.inside.size(); ++i) {
+    if (!fit.inlier[i]) continue;
+    mx += sel.inside[i].x_m;
+    my += sel.inside[i].y_m;
+    ++n;
+  }
+  if (n > 0) {
+    mx /= n;
+    my /= n;
+    const double predicted_y = before.offset_m + before.slope * mx;
     if (bounded && std::abs(my - predicted_y) > config_.row_max_step_m) {
       my = predicted_y + std::copysign(config_.row_max_step_m, my - predicted_y);
       clamped = true;
     }
-    window_.offset_m = my - window_.slope * move.mx;
-    anchor_x_m_ = move.mx;
+    window_.offset_m = my - window_.slope * mx;
+    anchor_x_m_ = mx;
   }
   if (clamped) window_feature(camera, out);
   return true;

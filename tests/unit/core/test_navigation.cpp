@@ -565,49 +565,6 @@ TEST_CASE("navigation: one frame's fit moves a followed row's window by at most 
   CHECK(nav.window().offset_m == Approx(config.row_max_step_m).margin(0.003));
 }
 
-// worlds/stress/weeds_patchy.yaml (Husky, seed 0): a weed patch beside the row outweighed the
-// row's crops in the window's fit, frame after frame; clamping towards that fit turned the
-// window 0.05 a frame until the robot followed the patch onto the neighbouring row (1 of 4
-// rows). The fit that jumps is redone on the crops near the dead-reckoned window line.
-TEST_CASE("navigation: a weed patch beside a followed row does not turn its window",
-          "[navigation][weeds]") {
-  const CameraSetup front = camera(false), back = camera(true);
-  Navigation nav(test_config(), front, back);
-  bool patch = false;
-  // The patch: big blobs on a line leaving the row at 0.2 rad, inside the window and beyond
-  // the fit's inlier band (fit_inlier_m) around the row.
-  std::vector<std::pair<double, double>> patch_xy;
-  for (double x = 0.2; x <= 0.65; x += 0.05) patch_xy.push_back({x, 0.06 + 0.2 * (x - 0.2)});
-  auto tick = [&](int k) {
-    return nav.update(k * 0.05, [&](CameraId id, Detections& out) {
-      out.clear();
-      if (id != CameraId::kFront) return true;
-      out = blobs_at(front, row_points(0.0), 0.003);
-      if (patch) {
-        const Detections weeds = blobs_at(front, patch_xy, 0.006);
-        out.plants.insert(out.plants.end(), weeds.plants.begin(), weeds.plants.end());
-      }
-      return true;
-    });
-  };
-  int k = 0;
-  for (; k < 40; ++k) tick(k);  // 1 m of the row: past the entry, where steps are free
-  REQUIRE(nav.state() == NavState::kFollowRow);
-  patch = true;
-  double worst_slope = 0.0, worst_offset_m = 0.0;
-  for (int i = 0; i < 20; ++i, ++k) {
-    tick(k);
-    worst_slope = std::max(worst_slope, std::abs(nav.window().slope));
-    // Mid-view, where the patch and the row part: the row's line stays within the crops.
-    worst_offset_m =
-        std::max(worst_offset_m, std::abs(nav.window().offset_m + 0.7 * nav.window().slope));
-  }
-  INFO("worst window slope " << worst_slope << ", offset at 0.7 m " << worst_offset_m << " m");
-  CHECK(nav.state() == NavState::kFollowRow);
-  CHECK(worst_slope < 0.01);  // the patch's line is at 0.2
-  CHECK(worst_offset_m < 0.01);
-}
-
 TEST_CASE("navigation: a frame 150 ms old is moved by the commands sent since it was taken",
           "[navigation][latency]") {
   // The s_curve headland steers on the window line: with 150 ms of image latency and the robot
