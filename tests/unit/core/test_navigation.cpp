@@ -792,11 +792,16 @@ namespace {
 /// robot driving along it at 0.5 m/s from x = 0. In exit_row the back camera sees the plants
 /// before the gap drifting to `back_drift_m` beside the robot (the window follows them); at
 /// the halt the front camera sees `after_gap` (robot-frame detections). Returns the
-/// navigation after the exit_row decision.
+/// navigation after the exit_row decision (reverse headland).
 Navigation exit_past_gap(double back_drift_m,
                          const std::function<Detections(double robot_x_m)>& after_gap) {
   const CameraSetup front_cam = camera(false), back_cam = camera(true);
-  Navigation nav(test_config(), front_cam, back_cam);
+  // The reverse headland: it keeps to the row's line up to the halt, where the drifted window
+  // and the row-like search matter (s_curve leaves the line before the last plant).
+  NavigationConfig config = test_config();
+  config.s_curve_headland = false;
+  config.exit_overshoot_m = 1.2;
+  Navigation nav(config, front_cam, back_cam);
   const double dt = 0.05;
   int exit_ticks = 0;
   for (int tick = 0; tick < 300; ++tick) {

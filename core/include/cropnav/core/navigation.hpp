@@ -59,8 +59,8 @@ struct NavigationConfig {
   // when the robot, braking at braking_decel_mps2 after frame_latency_s, will come to a halt
   // exit_overshoot_m past it. Waiting for the other camera's window to empty instead put the
   // halt one camera view plus the braking distance past the row end (2 m at 1 m/s).
-  // 1.0 m with the s_curve headland (1.2 m with `reverse`: its sideways move needs the room).
-  double exit_overshoot_m = 1.0;
+  // 1.2 m with `reverse`: its sideways move needs the room (1.0 m with the s_curve headland).
+  double exit_overshoot_m = 1.2;
   double braking_decel_mps2 = 1.0;
   double frame_latency_s = 0.1;
   // |v| while the row end is in view ahead, in exit_row, in enter_row and the first 1.5 m of a
@@ -76,9 +76,12 @@ struct NavigationConfig {
   // `reverse` (the paper's) waits for the reversal and servos on the window line. Doing the
   // whole 0.5 m after the reversal at 1.5/m needs ~1 m of travel: the robot reached the next
   // row with the move unfinished whenever the halt came less than ~1.2 m past the row end.
-  // The default (0.84 m of headland on the paper field, 1.12 m with `reverse` at
-  // exit_overshoot_m 1.2); latency and slip no longer throw it off (core/NAVIGATION.md).
-  bool s_curve_headland = true;
+  // Opt-in (with exit_overshoot_m 1.0: 0.87 m of headland on the paper field against 1.12 m):
+  // latency, slip and `cropnav drive` replay hold with it, but it starts the sideways move
+  // before the row's last plant, so a gap or a weed line there sends it off the row: on
+  // gap_runs.yaml (Husky, seeds 0-2) 1/4, 3/4, 1/4 rows against 4/4, 3/4, 3/4 with `reverse`,
+  // on weeds_uniform.yaml 1/4 against 4/4 (core/NAVIGATION.md).
+  bool s_curve_headland = false;
   double exit_shift_share = 0.5;
   double exit_shift_lead_m = 0.15;
   double headland_curvature_per_m = 1.2;  // the S's arcs; below max_curvature_per_m for margin
