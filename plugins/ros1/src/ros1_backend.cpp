@@ -673,7 +673,7 @@ class Ros1Backend final : public Backend {
   std::string fatal_;
   VelocityCommand last_command_, last_published_;
   double last_command_s_ = 0.0, last_publish_s_ = -1.0;  // wall_s()
-  double held_s_ = 0.0;  // time the loop spent held in grab(), excluded from now_s()
+  double held_s_ = 0.0;     // time the loop spent held in grab(), excluded from now_s()
   double period_s_ = 0.05;  // the control period, from step()
   // tick_on_frames: this tick runs on an image (else on the clock: none came in time); the
   // header stamp of the last tick's image, the run's time then, the time held since.
