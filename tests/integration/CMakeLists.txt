@@ -51,3 +51,7 @@ add_dependencies(test_smooth_steering cropnav cropnav_backend_sim cropnav_detect
 cropnav_add_test(test_shader_cache SOURCES test_shader_cache.cpp)
 add_dependencies(test_shader_cache cropnav cropnav_backend_sim cropnav_detector_exg
                  cropnav_controller_ibvs cropnav_robot_husky)
+
+# --- CI's sanitizer stage: which sanitizer logs count as findings (scripts/sanitizer-reports) --
+add_test(NAME "sanitizer logs: LeakSanitizer register notices alone are no finding, reports are"
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tests/sanitizers/test_sanitizer_reports.sh)
