@@ -82,6 +82,9 @@ struct HoughParams {
   double bottom_blend_frac = 0.2;       // rows too: blended toward the bottom lattice
   double tracked_bottom_frac = 0.5;     // tracked row: crossings from a straight lattice fitted
                                         // on this bottom fraction of the height (0: the curves')
+  double row_refine_prior = 1.0;        // rows: prior holding each row's own bend at the model's
+  bool double_spacing_check = true;     // profile: try the lattice of every other row too
+  double double_spacing_margin = 1.5;   // ... kept when its coherence is this many times more
 
   template <class V>
   void visit(V& v) {
@@ -167,6 +170,15 @@ struct HoughParams {
             "profile unwrap: image rows whose points' phases agree less than this are skipped");
     v.field("unwrap_smooth_rows", unwrap_smooth_rows, Unit{"rows"}, Range{0, 50},
             "profile unwrap: phase vectors summed over this many image rows each side");
+    v.field("row_refine_prior", row_refine_prior, Unit{""}, Range{0.0, 1e6},
+            "rows: each row's own t^2 and t^3 terms on top of the model's, fitted on its profile "
+            "points, held at 0 by this prior weight (of the row's data; 1e6: off)");
+    v.field("double_spacing_check", double_spacing_check,
+            "profile fit: also refit the lattice of every other row (twice the spacing, either "
+            "parity) and keep it when the index lies more coherently on its rows");
+    v.field("double_spacing_margin", double_spacing_margin, Unit{""}, Range{0.0, 100.0},
+            "double spacing check: the wide lattice's coherence must exceed this many times the "
+            "model's");
     v.field("profile_runs", profile_runs,
             "profile fit: fit the mask runs below lattice_top_frac together with the profile");
   }
@@ -585,7 +597,10 @@ class HoughDetector final : public Detector {
     fit_options.s_bend = p_.row_shape == "s_bend";
     fit_options.iterations = 2;
     fit_lattice(lattice_points_, model, fit_options);  // keeps the start's model if it fails
-    if (p_.profile_fit) refit_on_profile(model, height);
+    if (p_.profile_fit) {
+      refit_on_profile(model, height);
+      if (p_.double_spacing_check) check_double_spacing(model, height);
+    }
     lattice_points(model, height, 1, lattice_points_);
     row_of_.assign(lattice_points_.size(), INT_MIN);
     for (std::size_t i = 0; i < lattice_points_.size(); ++i) {
@@ -628,11 +643,36 @@ class HoughDetector final : public Detector {
     Lattice local;
     const bool have_local = p_.tracked_bottom_frac > 0.0 && bottom_lattice(model, height, local);
     if (have_local && p_.bottom_blend_frac > 0.0) blend_bottom(local, height, model);
+    const bool refine = p_.profile_fit && p_.row_refine_prior < 1e6 && p_.row_shape != "line";
+    refine_points_.clear();
+    if (refine) {
+      ProfileOptions po;
+      LatticeFitOptions fo;
+      if (profile_options(po, fo))
+        read_profile_points(model, height, po, -1e30, p_.profile_to_frac * height, refine_points_);
+      // Each point's row, once (refine_row takes one row's points).
+      refine_row_of_.resize(refine_points_.size());
+      for (std::size_t i = 0; i < refine_points_.size(); ++i) {
+        double r = 0.0;
+        const LatticePoint& q = refine_points_[i];
+        refine_row_of_[i] =
+            model.d_at(q.v_px) > 2.0 && q.weight > 0.0 ? model.nearest(q.u_px, q.v_px, r) : INT_MIN;
+      }
+    }
     std::vector<RowLine> rows;
     std::vector<int> row_k;
     for (const auto& [k, m] : kept) {
       RowLine row;
-      if (p_.row_shape == "line") {
+      if (refine) {
+        // The row's own deviation from the lattice (zero value and slope at the bottom: the
+        // bottom crossings stay the bottom lattice's).
+        row_points_.clear();
+        for (std::size_t i = 0; i < refine_points_.size(); ++i)
+          if (refine_row_of_[i] == k) row_points_.push_back(refine_points_[i]);
+        Lattice own = model;
+        refine_row(model, k, row_points_, own);
+        if (!clip_curve(own, k, width, height, m.v_top, row)) continue;
+      } else if (p_.row_shape == "line") {
         // The least-squares line of the (possibly bent) row from line_top_frac of the height
         // down to the bottom.
         double a = 0.0, b = 0.0;
@@ -651,6 +691,46 @@ class HoughDetector final : public Detector {
       for (int k : row_k) crossings.push_back(local.u(k, v_bottom));
     publish_rows(rows, v_bottom, width, out, crossings);
     return true;
+  }
+
+  // Row k's own t^2 and t^3 terms (px) on top of `model`, by reweighted least squares (Tukey,
+  // 0.2 spacing) on `pts`, the points nearest row k, residuals in spacings, held toward 0 by
+  // row_refine_prior. No constant or t term: the row's bottom crossing and its slope there
+  // stay the lattice's (a t term too was no better on development). `own` is `model` with
+  // them added to c, so own.u(k, v) is row k's curve.
+  void refine_row(const Lattice& model, int k, const std::vector<LatticePoint>& pts,
+                  Lattice& own) const {
+    double a2 = 0.0, a3 = 0.0;
+    for (int it = 0; it < 3; ++it) {
+      double s22 = 0, s23 = 0, s33 = 0, b2 = 0, b3 = 0, total = 0;
+      for (const LatticePoint& p : pts) {
+        const double d = model.d_at(p.v_px);
+        const double t = model.t(p.v_px), t2 = t * t, t3 = t2 * t;
+        const double target = p.u_px - model.u(k, p.v_px);
+        const double z = (target - a2 * t2 - a3 * t3) / (0.2 * d);
+        if (std::abs(z) >= 1.0) continue;
+        const double bw = (1.0 - z * z) * (1.0 - z * z);
+        const double w = p.weight * bw / (d * d);
+        s22 += w * t2 * t2;
+        s23 += w * t2 * t3;
+        s33 += w * t3 * t3;
+        b2 += w * t2 * target;
+        b3 += w * t3 * target;
+        total += p.weight * bw;
+      }
+      if (!(total > 0.0)) break;
+      // The ridge, relative to the row's data (in spacings of the bottom row).
+      const double lam = p_.row_refine_prior * total / (model.d0 * model.d0);
+      const double m22 = s22 + lam, m33 = s33 + lam, det = m22 * m33 - s23 * s23;
+      if (!(std::abs(det) > 1e-18)) break;
+      const double n2 = (b2 * m33 - b3 * s23) / det, n3 = (m22 * b3 - s23 * b2) / det;
+      if (!std::isfinite(n2) || !std::isfinite(n3)) break;
+      a2 = n2;
+      a3 = n3;
+    }
+    own = model;
+    own.c2 += a2;
+    own.c3 += a3;
   }
 
   // Refits the model on the vegetation-index profile (lattice.hpp, profile_points) over every
@@ -685,6 +765,48 @@ class HoughDetector final : public Detector {
       if (!fitted) break;
       model = next;
     }
+  }
+
+  // A lattice at half the rows' spacing (weedy or vegetated inter-rows read as rows, twin
+  // rows) puts every other row on soil or weeds; its profile fit cannot see that, as each
+  // window is read at the model's own spacing. So the lattice of every other row (twice the
+  // spacing, rows 2j and 2j + 1 as row j) is refitted too, and replaces the model when the
+  // index lies more coherently on its rows (profile_coherence: near 0 for a lattice of twice
+  // the true spacing, so a right model is not doubled).
+  void check_double_spacing(Lattice& model, int height) {
+    ProfileOptions po;
+    LatticeFitOptions fo;
+    if (!profile_options(po, fo)) return;
+    const cv::Mat& index = scratch_.exg8;
+    auto coherence = [&](const Lattice& m) {
+      return profile_coherence(index.ptr<std::uint8_t>(0), index.cols, index.rows, index.step[0],
+                               veg_result_.scale, m, po);
+    };
+    const double own = coherence(model);
+    double best = std::max(0.0, own) * p_.double_spacing_margin;
+    Lattice chosen = model;
+    bool changed = false;
+    for (int parity : {0, 1}) {
+      Lattice wide = model;
+      wide.c0 += parity * model.d0;
+      wide.c1 += parity * model.d1;
+      wide.c2 += parity * model.d2;
+      wide.d0 *= 2.0;
+      wide.d1 *= 2.0;
+      wide.d2 *= 2.0;
+      if (wide.d0 > 1.5 * p_.max_spacing_frac * veg_width_) continue;
+      // Refitted (the costly part) only when it already beats the model as it stands (the
+      // margin applies after the refit).
+      if (!(coherence(wide) > own)) continue;
+      refit_on_profile(wide, height);
+      const double score = coherence(wide);
+      if (score > best) {
+        best = score;
+        chosen = wide;
+        changed = true;
+      }
+    }
+    if (changed) model = chosen;
   }
 
   // How well the index lies on the model's rows: the weighted sum of cos(2 pi r) over the
@@ -1049,7 +1171,9 @@ class HoughDetector final : public Detector {
   std::vector<Vote> votes_;
   std::vector<LatticePoint> lattice_points_;
   std::vector<LatticePoint> score_points_;
-  std::vector<LatticePoint> profile_points_, run_points_, phase_points_;
+  std::vector<LatticePoint> profile_points_, run_points_, phase_points_, refine_points_,
+      row_points_;
+  std::vector<int> refine_row_of_;
   std::vector<double> grid_, sparse_;
   std::vector<int> touched_;
   int veg_width_ = 0;

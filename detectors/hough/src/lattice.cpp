@@ -211,13 +211,19 @@ bool unwrap_lattice_phase(const std::vector<LatticePoint>& points, Lattice& mode
   return true;
 }
 
-void profile_points(const std::uint8_t* image, int cols, int rows, std::size_t stride, double scale,
-                    const Lattice& model, const ProfileOptions& options,
-                    std::vector<LatticePoint>& points) {
-  points.clear();
+namespace {
+
+// Per image row of `model` (every row_step-th) and per row k whose one-spacing window lies
+// inside the image: the clipped index's mass and its first Fourier coefficient at the model's
+// row frequency, phase 0 at u_k (re: in phase with the row, im: a quarter spacing right).
+// fn(v_frame_px, d_image_px, u_k_image_px, mass, re, im) is called for every window with mass.
+template <class Fn>
+void for_each_window(const std::uint8_t* image, int cols, int rows, std::size_t stride,
+                     double scale, const Lattice& model, const ProfileOptions& options, Fn&& fn) {
   if (image == nullptr || cols < 4 || rows < 1 || !(scale > 0.0)) return;
-  // Phase lookup: cos and sin of 2 pi f for f in [-0.5, 0.5) in kPhases steps.
-  constexpr int kPhases = 64;
+  // Phase lookup: cos and sin of 2 pi f for f in [-0.5, 0.5] in kPhases steps (1/512 of a
+  // spacing: below a pixel at every spacing CRBD shows, where 64 steps were 1.6 px at 100 px).
+  constexpr int kPhases = 512;
   static const auto table = [] {
     std::array<std::array<double, 2>, kPhases + 1> t{};
     for (int i = 0; i <= kPhases; ++i) {
@@ -268,17 +274,38 @@ void profile_points(const std::uint8_t* image, int cols, int rows, std::size_t s
       re[i] += g * table[static_cast<std::size_t>(phase)][0];
       im[i] += g * table[static_cast<std::size_t>(phase)][1];
     }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!(mass[i] > 0.0)) continue;
-      const double r = std::hypot(re[i], im[i]);
-      if (r < options.min_concentration * mass[i]) continue;
-      // The window's phase 0 is its centre u_k (f - k = 0 maps to the angle 0 above: the
-      // table's angle is 2 pi (f - k)).
-      const double offset = std::atan2(im[i], re[i]) / (2.0 * M_PI);
-      const double u_img = c + (k_lo + static_cast<int>(i) + offset) * d;
-      points.push_back({(u_img + 0.5) * scale - 0.5, v, r / (d * span)});
-    }
+    for (std::size_t i = 0; i < n; ++i)
+      if (mass[i] > 0.0) fn(v, d, c + (k_lo + static_cast<int>(i)) * d, mass[i], re[i], im[i]);
   }
+}
+
+}  // namespace
+
+void profile_points(const std::uint8_t* image, int cols, int rows, std::size_t stride, double scale,
+                    const Lattice& model, const ProfileOptions& options,
+                    std::vector<LatticePoint>& points) {
+  points.clear();
+  const int span = std::max(1, options.level_hi - options.level_lo);
+  for_each_window(image, cols, rows, stride, scale, model, options,
+                  [&](double v, double d, double u_k, double mass, double re, double im) {
+                    const double r = std::hypot(re, im);
+                    if (r < options.min_concentration * mass) return;
+                    // The window's phase 0 is its centre u_k (the table's angle is 2 pi (f - k)).
+                    const double offset = std::atan2(im, re) / (2.0 * M_PI);
+                    const double u_img = u_k + offset * d;
+                    points.push_back({(u_img + 0.5) * scale - 0.5, v, r / (d * span)});
+                  });
+}
+
+double profile_coherence(const std::uint8_t* image, int cols, int rows, std::size_t stride,
+                         double scale, const Lattice& model, const ProfileOptions& options) {
+  double in_phase = 0.0, total = 0.0;
+  for_each_window(image, cols, rows, stride, scale, model, options,
+                  [&](double, double, double, double mass, double re, double) {
+                    in_phase += re;
+                    total += mass;
+                  });
+  return total > 0.0 ? in_phase / total : 0.0;
 }
 
 }  // namespace cropnav::hough

@@ -3,7 +3,10 @@
 // CRBD photographs, and frames they cannot use (gray, 1x1, broken stride, huge).
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <utility>
+#include <vector>
 
 #include "cropnav/core/config.hpp"
 #include "cropnav/core/host.hpp"
@@ -245,4 +248,82 @@ TEST_CASE("hough numbers the bottom lattice's rows as the model's on S-curved ro
   make("hough")->detect(view(img, PixelFormat::kBgr8), {}, out);
   REQUIRE(out.tracked_row >= 0);
   CHECK(row_u(out.rows[out.tracked_row], 239) == Approx(185.3).margin(8.0));
+}
+
+namespace {
+
+// Ground truth of a CRBD image, (c, d) per image row from v0 = 240 - N down (crbd README).
+std::vector<std::pair<double, double>> crbd_truth(const std::string& number, int& v0) {
+  std::ifstream in(std::string(CROPNAV_SHARED_DATA_DIR) + "/real_rows/crbd/gt/crop_row_" + number +
+                   ".crp");
+  std::vector<std::pair<double, double>> gt;
+  double c = 0.0, d = 0.0;
+  while (in >> c >> d) gt.emplace_back(c, d);
+  v0 = 240 - static_cast<int>(gt.size());
+  return gt;
+}
+
+}  // namespace
+
+// CRBD 160 (development): wide rows with vegetated inter-rows; the lattice was found at half
+// the rows' spacing (every other row on the strip between two rows, CRDA 0.26). The double
+// spacing check refits the lattice of every other row and keeps it, as the index lies more
+// coherently on its rows. Ground truth (crop_row_160.crp, bottom row): spacing 120.0 px.
+TEST_CASE("hough undoes a lattice at half the rows' spacing", "[hough]") {
+  const std::string path =
+      std::string(CROPNAV_SHARED_DATA_DIR) + "/real_rows/crbd/images/crop_row_160.JPG";
+  const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
+  REQUIRE(!img.empty());
+  auto bottom_spacing = [&](const std::vector<Override>& sets) {
+    Detections out;
+    make("hough", sets)->detect(view(img, PixelFormat::kBgr8), {}, out);
+    REQUIRE(out.tracked_row >= 0);
+    REQUIRE(out.rows.size() >= 2);
+    const std::size_t t = static_cast<std::size_t>(out.tracked_row);
+    const std::size_t n = t + 1 < out.rows.size() ? t + 1 : t - 1;
+    return std::abs(row_u(out.rows[n], 239) - row_u(out.rows[t], 239));
+  };
+  CHECK(bottom_spacing({}) == Approx(120.0).epsilon(0.12));
+  CHECK(bottom_spacing({{"double_spacing_check", "false"}}) == Approx(60.0).epsilon(0.15));
+}
+
+// Each row's own t^2 and t^3 terms (row_refine_prior) follow the far rows better than the
+// joint model alone: CRBD 004 (development), the tracked row and its neighbours over the top
+// third of the ground truth, mean error 0.038 spacings with the model's curves, about 0.02
+// refined.
+TEST_CASE("hough refines each row's far part on its own", "[hough]") {
+  const std::string path =
+      std::string(CROPNAV_SHARED_DATA_DIR) + "/real_rows/crbd/images/crop_row_004.jpg";
+  const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
+  REQUIRE(!img.empty());
+  int v0 = 0;
+  const auto gt = crbd_truth("004", v0);
+  REQUIRE(gt.size() > 100);
+  auto top_error = [&](const std::vector<Override>& sets) {
+    Detections out;
+    make("hough", sets)->detect(view(img, PixelFormat::kBgr8), {}, out);
+    REQUIRE(out.tracked_row >= 1);
+    REQUIRE(out.tracked_row + 1 < static_cast<int>(out.rows.size()));
+    const auto [c_b, d_b] = gt.back();
+    const double k_t = std::round(
+        (row_u(out.rows[static_cast<std::size_t>(out.tracked_row)], 239) - 159.5 - c_b) / d_b);
+    double sum = 0.0;
+    int n = 0;
+    for (int dk = -1; dk <= 1; ++dk) {
+      const RowLine& r = out.rows[static_cast<std::size_t>(out.tracked_row + dk)];
+      for (std::size_t i = 0; i < gt.size() / 3; ++i) {
+        const double v = v0 + static_cast<double>(i);
+        if (v < std::min(r.v0_px, r.v1_px)) continue;
+        const auto [c, d] = gt[i];
+        sum += std::abs(row_u(r, v) - (159.5 + c + (k_t + dk) * d)) / d;
+        ++n;
+      }
+    }
+    REQUIRE(n > 50);
+    return sum / n;
+  };
+  const double refined = top_error({});
+  const double joint = top_error({{"row_refine_prior", "1e6"}});
+  CHECK(refined < 0.8 * joint);
+  CHECK(refined < 0.03);
 }

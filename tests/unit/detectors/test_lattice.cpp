@@ -258,3 +258,34 @@ TEST_CASE("unwrapped lattice phase leaves a model without a slip alone", "[latti
   REQUIRE(cropnav::hough::unwrap_lattice_phase(pts, shifted));
   CHECK(std::abs(shifted.c_at(10.0) - t.c_at(10.0)) < 0.25 * t.d_at(10.0));
 }
+
+// A lattice at twice the rows' spacing reads the index as much at its windows' edges as at
+// their centres (coherence about 0), one at half the spacing has every other window on the
+// soil between the rows (out of phase); the true lattice gets the highest coherence. The hough
+// detector's double spacing check relies on this to undo a lattice found at half the spacing.
+TEST_CASE("profile coherence is high only for the rows' own spacing", "[lattice][profile]") {
+  const Lattice t = curved_truth();
+  const std::vector<std::uint8_t> img = index_image(t, 320, 240, 100);
+  cropnav::hough::ProfileOptions po;
+  po.level_lo = 100;
+  po.level_hi = 140;
+  const double own = cropnav::hough::profile_coherence(img.data(), 320, 240, 320, 1.0, t, po);
+  Lattice half = t;
+  half.d0 *= 0.5;
+  half.d1 *= 0.5;
+  Lattice twice = t;
+  twice.d0 *= 2.0;
+  twice.d1 *= 2.0;
+  Lattice off = t;  // the true spacing, shifted by half a spacing: the rows at the edges
+  off.c0 += 0.5 * t.d0;
+  off.c1 += 0.5 * t.d1;
+  CHECK(own > 0.5);
+  // Half: the row windows are in phase, the windows on the soil between (rows at their edges)
+  // out of phase (1/6 against 2/3 for this profile).
+  CHECK(cropnav::hough::profile_coherence(img.data(), 320, 240, 320, 1.0, half, po) < 0.4 * own);
+  CHECK(std::abs(cropnav::hough::profile_coherence(img.data(), 320, 240, 320, 1.0, twice, po)) <
+        0.15);
+  CHECK(cropnav::hough::profile_coherence(img.data(), 320, 240, 320, 1.0, off, po) < -0.5);
+  const std::vector<std::uint8_t> flat(320 * 240, 150);
+  CHECK(std::abs(cropnav::hough::profile_coherence(flat.data(), 320, 240, 320, 1.0, t, po)) < 0.05);
+}

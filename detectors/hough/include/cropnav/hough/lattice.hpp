@@ -83,6 +83,14 @@ void profile_points(const std::uint8_t* image, int cols, int rows, std::size_t s
                     const Lattice& model, const ProfileOptions& options,
                     std::vector<LatticePoint>& points);
 
+/// How much of the clipped index lies on the model's rows: over every window profile_points
+/// reads, the in-phase part of the first Fourier coefficient at the model's row frequency
+/// (sum of g cos(2 pi (u - u_k) / d)) over the index mass (sum of g). Near 1: all the index on
+/// the rows; about 0 for a lattice of half or twice the rows' spacing (the index then sits as
+/// much at the windows' edges as at their centres); 0 without any window.
+double profile_coherence(const std::uint8_t* image, int cols, int rows, std::size_t stride,
+                         double scale, const Lattice& model, const ProfileOptions& options);
+
 struct UnwrapOptions {
   double min_concentration = 0.3;  // image rows whose points' phases agree less: skipped
   int smooth_rows = 2;             // phase vectors summed over this many image rows each side
