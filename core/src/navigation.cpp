@@ -79,6 +79,25 @@ constexpr double kOnLineSlope = 0.05;
 constexpr double kGapSearchShare = 0.4;
 constexpr double kGapSearchSlope = 0.3;
 constexpr int kGapSearchMinCrops = 3;
+// The row's end moved past a gap (extend_row_past_gap): a crop farther than this past the last
+// plant (nearer ones are the row going on), seen on frames_to_enter frames (one frame's blobs
+// are noise), detections of one plant within this of each other across frames.
+constexpr double kGapMinPastM = 0.05;
+constexpr double kGapMergeM = 0.04;
+// ... and of at least this share of row_min_area_m2: a small crop at the far edge of the view
+// (0.003 m², foreshortened) counts; weed seedlings (1.5 cm: 0.0007 m²) do not.
+constexpr double kGapCropAreaShare = 0.5;
+// A row lost within kMinRowFollowM of its start (a gap there): searched on for max_gap_m + this.
+constexpr double kGapSearchOnM = 0.5;
+// row_track_: kept within this of the robot; the row's line at its end is fitted on the crops
+// within kTrackFitM before the last plant, at least kTrackMinCrops of them spread kTrackMinSpanM.
+constexpr double kTrackKeepM = 3.0;
+constexpr double kTrackFitM = 2.0;
+constexpr int kTrackMinCrops = 4;
+constexpr double kTrackMinSpanM = 0.5;
+// The parabola's curvature is kept when its residual is below this share of the line's.
+constexpr double kTrackCurveGain = 0.7;
+constexpr double kTrackCurveMinM = 0.005;  // ... and by at least this much (exact rows: ~0)
 // The scheme works in the rectified image (same K, no distortion): detections are undistorted
 // on the way in, so rows are straight lines and the feature is a pinhole one.
 CameraSetup assumed(CameraSetup camera, const NavigationConfig& config) {
@@ -388,6 +407,8 @@ void Navigation::on_command(const VelocityCommand& command, double dt_s, double 
     yo = -s * (x - tx) + c * (y - ty);
   };
   double ax, ay, bx, by;
+  for (GapCrop& g : gap_crops_) moved(g.x_m, g.y_m, g.x_m, g.y_m);
+  for (GapCrop& g : row_track_) moved(g.x_m, g.y_m, g.x_m, g.y_m);
   if (row_end_known_) {
     moved(row_end_x_m_, window_.offset_m + window_.slope * row_end_x_m_, ax, ay);
     row_end_x_m_ = ax;
@@ -659,6 +680,168 @@ bool Navigation::find_row_near_window(CameraId camera, const Selection& sel) {
   return correct_line(in_x, in_r, kGapSearchMinCrops, config_.fit_inlier_m, window_);
 }
 
+void Navigation::remember_row_crops(CameraId camera, const Selection& sel) {
+  const CameraSetup& setup = assumed_camera(camera);
+  for (const GroundCrop& c : sel.inside) {
+    auto same = std::find_if(row_track_.begin(), row_track_.end(), [&](const GapCrop& g) {
+      return std::hypot(g.x_m - c.x_m, g.y_m - c.y_m) < kGapMergeM;
+    });
+    const double area_m2 = ground_area_m2(setup, c);
+    if (same == row_track_.end()) {
+      row_track_.push_back(GapCrop{c.x_m, c.y_m, area_m2, 1});
+    } else {
+      // Nearer sightings are sharper: average positions over the frames.
+      same->x_m += (c.x_m - same->x_m) / (same->frames + 1);
+      same->y_m += (c.y_m - same->y_m) / (same->frames + 1);
+      same->area_m2 = std::max(same->area_m2, area_m2);
+      ++same->frames;
+    }
+  }
+  std::erase_if(row_track_,
+                [](const GapCrop& g) { return std::hypot(g.x_m, g.y_m) > kTrackKeepM; });
+}
+
+bool Navigation::fit_row_track(RowCurve& curve) const {
+  // The window at the row end was fitted on the last few plants, near the end of the view:
+  // 0.13 rad off the row (gap_runs.yaml seed 0, row 1), 0.16 m beside it 1 m on. The row's last
+  // two metres, remembered, give a long baseline; on a curved row (the s_shape field bends the
+  // rows by 0.14/m) a straight line through them is 5-10 cm off 1 m on, a parabola is not.
+  std::vector<const GapCrop*> pts;
+  for (const GapCrop& g : row_track_) {
+    const double before_end_m = direction_ * (row_end_x_m_ - g.x_m);
+    if (before_end_m >= -kGapMinPastM && before_end_m <= kTrackFitM && g.frames >= 2)
+      pts.push_back(&g);
+  }
+  if (static_cast<int>(pts.size()) < kTrackMinCrops) return false;
+  // Area-weighted least squares in x relative to the row end (well conditioned), then again
+  // on the crops near the fit, narrowing the band.
+  const double x0 = row_end_x_m_;
+  RowCurve fit;
+  fit.x0_m = x0;
+  bool have = false;
+  for (const double band_m : {1e9, 0.15, 0.08, config_.fit_inlier_m}) {
+    // Normal equations of y = a + b·t + c·t², t = x - x0.
+    double m[3][4] = {};
+    double x_lo = 1e9, x_hi = -1e9, w = 0.0;
+    int n = 0;
+    std::vector<const GapCrop*> used;
+    for (const GapCrop* g : pts) {
+      if (have && std::abs(g->y_m - fit.y_at(g->x_m)) > band_m) continue;
+      const double t = g->x_m - x0, a = g->area_m2;
+      const double f[3] = {1.0, t, t * t};
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) m[i][j] += a * f[i] * f[j];
+        m[i][3] += a * f[i] * g->y_m;
+      }
+      w += a;
+      x_lo = std::min(x_lo, g->x_m);
+      x_hi = std::max(x_hi, g->x_m);
+      used.push_back(g);
+      ++n;
+    }
+    if (n < kTrackMinCrops || x_hi - x_lo < kTrackMinSpanM) return false;
+    // The line first (2x2), then the parabola (3x3, Cramer): the curvature is kept only when
+    // it explains the crops clearly better (straight rows: noise alone bends a parabola, and
+    // extrapolated 1 m that is worse than the line).
+    const double det2 = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    if (std::abs(det2) < 1e-12) return false;
+    RowCurve line = fit;
+    line.a = (m[0][3] * m[1][1] - m[0][1] * m[1][3]) / det2;
+    line.b = (m[0][0] * m[1][3] - m[1][0] * m[0][3]) / det2;
+    line.c = 0.0;
+    RowCurve para = line;
+    const auto det3 = [](double a[3][3]) {
+      return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+             a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+             a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+    };
+    double base[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) base[i][j] = m[i][j];
+    const double d = det3(base);
+    if (x_hi - x_lo >= 2.0 * kTrackMinSpanM && std::abs(d) > 1e-15) {
+      double coef[3];
+      for (int k = 0; k < 3; ++k) {
+        double a[3][3];
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) a[i][j] = j == k ? m[i][3] : m[i][j];
+        coef[k] = det3(a) / d;
+      }
+      para.a = coef[0];
+      para.b = coef[1];
+      para.c = coef[2];
+    }
+    const auto rms = [&](const RowCurve& r) {
+      double e = 0.0;
+      for (const GapCrop* g : used) e += g->area_m2 * std::pow(g->y_m - r.y_at(g->x_m), 2);
+      return std::sqrt(e / w);
+    };
+    const double rms_line_m = rms(line), rms_para_m = rms(para);
+    fit = rms_para_m < kTrackCurveGain * rms_line_m && rms_line_m - rms_para_m > kTrackCurveMinM
+              ? para
+              : line;
+    have = true;
+  }
+  if (std::abs(fit.b) > 1.0) return false;
+  curve = fit;
+  return true;
+}
+
+bool Navigation::extend_row_past_gap(CameraId camera, const Selection& sel) {
+  if (config_.max_gap_m <= 0.0 || config_.row_min_area_m2 <= 0.0 || !row_end_known_) return false;
+  // gap_runs.yaml (Husky): after a gap the row went on for a plant or two only, then ended, or
+  // a plant or two stood between two ~1 m gaps. The camera we left never held the three crops
+  // find_row_near_window() needs in one frame, so the last plant before the gap was taken for
+  // the row end and the shift came 1-2 m early (the next row entered diagonally, 6 cm std).
+  // Each of those plants is seen on many frames, though, on the line the row was followed on:
+  // remembered across frames, one plant-sized crop on that line is the row going on. Weeds and
+  // straw must be crop-sized, on the line within fit_inlier_m, and seen on several frames.
+  RowCurve row;
+  if (!fit_row_track(row)) return false;
+  // Not on a bending row: bridging the gap keeps the robot in exit_row (heading steering on
+  // the other camera's far, few crops) or following one or two crops for metres, and along
+  // the s_shape field's bends that drove it 0.3-0.6 m off the row (gap_runs.yaml, s_shape:
+  // 1/4 rows); there the gap is still taken for the row end, as before.
+  if (row.c != 0.0) return false;
+  const CameraSetup& setup = assumed_camera(camera);
+  for (const std::vector<GroundCrop>* crops : {&sel.inside, &sel.outside})
+    for (const GroundCrop& c : *crops) {
+      const double past_m = direction_ * (c.x_m - row_end_x_m_);
+      if (past_m < kGapMinPastM || past_m > config_.max_gap_m + config_.fit_inlier_m) continue;
+      if (std::abs(c.y_m - row.y_at(c.x_m)) > config_.fit_inlier_m) continue;
+      const double area_m2 = ground_area_m2(setup, c);
+      if (area_m2 < kGapCropAreaShare * config_.row_min_area_m2) continue;
+      auto same = std::find_if(gap_crops_.begin(), gap_crops_.end(), [&](const GapCrop& g) {
+        return std::hypot(g.x_m - c.x_m, g.y_m - c.y_m) < kGapMergeM;
+      });
+      if (same == gap_crops_.end()) {
+        gap_crops_.push_back(GapCrop{c.x_m, c.y_m, area_m2, 1});
+      } else {  // the same plant again: where this frame sees it (dead reckoning drifts)
+        same->x_m = c.x_m;
+        same->y_m = c.y_m;
+        same->area_m2 = std::max(same->area_m2, area_m2);
+        ++same->frames;
+      }
+    }
+  const GapCrop* farthest = nullptr;
+  for (const GapCrop& g : gap_crops_) {
+    const double past_m = direction_ * (g.x_m - row_end_x_m_);
+    if (g.frames < std::max(1, config_.frames_to_enter) || past_m < kGapMinPastM ||
+        past_m > config_.max_gap_m + config_.fit_inlier_m)
+      continue;
+    if (!farthest || direction_ * g.x_m > direction_ * farthest->x_m) farthest = &g;
+  }
+  if (!farthest) return false;
+  row_end_x_m_ = farthest->x_m;
+  // The window back on the row through that plant: fitted in exit_row on the last plants at
+  // the far edge of the other camera's view, it was off where the row goes on.
+  // Along the row's tangent there (curved rows), through the plant.
+  window_.slope = std::clamp(row.slope_at(farthest->x_m), -1.0, 1.0);
+  window_.offset_m = farthest->y_m - window_.slope * farthest->x_m;
+  anchor_x_m_ = farthest->x_m;
+  return true;
+}
+
 bool Navigation::resume_after_gap(double stamp_s, const DetectionSource& detect, Selection& sel,
                                   NavigationOutput& out, bool row_like_only) {
   const CameraId secondary = other(camera_);
@@ -742,10 +925,22 @@ void Navigation::transition(double stamp_s, NavState to, const std::string& deta
     exit_travel_m_ = 0.0;
     gap_row_frames_ = 0;
   }
+  if (to != state_) gap_crops_.clear();
   state_ = to;
 }
 
-NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detect) {
+NavigationOutput Navigation::update(double stamp_s, const DetectionSource& grab) {
+  // One frame per camera and tick: asking a camera again in the same tick gets no fresh frame
+  // (the run loop counts it stale, and it counted as an empty view), so the decisions below
+  // share this tick's frames.
+  Detections frames[2];
+  int asked[2] = {-1, -1};  // -1: not yet; 0: no frame; 1: frame
+  const DetectionSource detect = [&](CameraId id, Detections& out) {
+    const int i = id == CameraId::kFront ? 0 : 1;
+    if (asked[i] < 0) asked[i] = grab(id, frames[i]) ? 1 : 0;
+    out = frames[i];
+    return asked[i] == 1;
+  };
   const double dt_s = started_ ? std::max(0.0, stamp_s - last_stamp_s_) : 0.0;
   started_ = true;
   last_stamp_s_ = stamp_s;
@@ -788,6 +983,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
         transition(stamp_s, NavState::kFollowRow, what.str());
         follow_distance_m_ = 0.0;
         row_end_known_ = false;
+        row_track_.clear();
         exit_shift_started_ = false;
         distance_without_row_m_ = 0.0;
         spacing_sum_m_ = 0.0;
@@ -805,12 +1001,33 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
     }
     case NavState::kFollowRow:
     case NavState::kExitRow: {
+      remember_row_crops(camera_, sel);
       if (state_ == NavState::kFollowRow) {
         // The speed actually commanded (it may be capped or ramping), else the cruise speed.
         follow_distance_m_ += (dead_reckoning_ ? speed_now_mps_ : config_.forward_speed_mps) * dt_s;
         note_row_end(sel, false);
       } else {
         note_row_end(sel, true);
+        // Plants after a gap on the row's line, seen by the camera we left: the row goes on.
+        // Back to following with that camera (as when it sees the row again, below); a plant
+        // or two there and then the row end make it the row's last plant.
+        if (dead_reckoning_ && !exit_shift_started_) {
+          const CameraId left = other(camera_);
+          Detections frame;
+          if (detect(left, frame) && extend_row_past_gap(left, select(left, frame))) {
+            camera_ = left;
+            std::ostringstream what;
+            what << "a plant on the row's line " << -distance_past_row_end_m()
+                 << " m ahead, seen by the " << to_string(camera_) << " camera: it was a gap";
+            transition(stamp_s, NavState::kFollowRow, what.str());
+            --rows_followed_;
+            entry_on_line_ = false;
+            sel = select(camera_, frame);
+            empty_frames_ = 0;
+            out.reset_controller = true;
+            break;
+          }
+        }
         // Shift as soon as the robot, braking from its speed, halts exit_overshoot_m past the
         // row's last plant.
         if (dead_reckoning_ && row_end_known_ &&
@@ -877,6 +1094,16 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& detec
         what << "window empty after " << follow_distance_m_ << " m of the row: entering again";
         transition(stamp_s, NavState::kEnterRow, what.str());
         blind_distance_m_ += follow_distance_m_;
+        // A row seen for real (plants on several frames each), then a gap: the search goes on
+        // along its line for at least a gap's length (gap_runs.yaml seed 0, row 2: a plant or
+        // two at the row's start, then ~1 m without any, and the search, counted from the
+        // shift, gave up on the row).
+        int plants = 0;
+        for (const GapCrop& g : row_track_)
+          plants += g.frames >= std::max(1, config_.frames_to_enter) ? 1 : 0;
+        if (config_.max_gap_m > 0.0 && plants >= kGapSearchMinCrops)
+          blind_distance_m_ = std::min(
+              blind_distance_m_, config_.enter_max_distance_m - config_.max_gap_m - kGapSearchOnM);
         enter_frames_ = 0;
         empty_frames_ = 0;
         out.reset_controller = true;

@@ -922,3 +922,73 @@ TEST_CASE("navigation: a gap before a row's short last stretch is not its end",
   // 1 m past that plant reaches it with the sideways move unfinished: its last 2 are missed.
   CHECK(result.metrics.rows[1].missed <= 2);
 }
+
+namespace {
+
+/// Row 0 of a 2-row kinematic field with plants removed where `removed(x_m)` says, the rest of
+/// row 0 4 cm plants (the sim's crops); `max_gap_m` set on the navigation.
+RunResult gap_run(double length_m, const std::function<bool(double x_m)>& removed,
+                  double max_gap_m) {
+  return kinematic_run(2, length_m, 0.5, [&](KinematicWorldEdit& e) {
+    auto& plants = e.world.truth.plants;
+    plants.erase(
+        std::remove_if(plants.begin(), plants.end(),
+                       [&](const GroundTruthPlant& p) { return p.row == 0 && removed(p.x_m); }),
+        plants.end());
+    for (GroundTruthPlant& p : plants)
+      if (p.row == 0) p.radius_m = 0.04;
+    e.scenario.navigation.set("max_gap_m", max_gap_m);
+  });
+}
+
+}  // namespace
+
+TEST_CASE("navigation: one or two plants after a gap at the row end are the row",
+          "[navigation][row_end][gap]") {
+  // gap_runs.yaml (Husky, seed 0, row 1): a ~1 m gap, then the row's last two plants. The
+  // camera we left never held three crops of them at once, so the last plant before the gap
+  // was taken for the row end: the shift came 1 m early, those two plants were missed and the
+  // next row was entered diagonally. Now the plants on the row's line past the gap, remembered
+  // across frames, move the row end.
+  const auto removed = [](double x_m) { return (x_m > 2.75 && x_m < 3.7) || x_m > 3.95; };
+  const RunResult result = gap_run(4.0, removed, 1.2);
+  const std::string log = event_log(result);
+  INFO(log);
+  CHECK(result.stop.code == StopCode::kFieldDone);
+  CHECK(result.metrics.rows_visited == 2);
+  REQUIRE(result.metrics.rows.size() == 2);
+  CHECK(result.metrics.rows[0].missed == 0);
+  CHECK(result.metrics.rows[1].missed <= 1);
+  // The halt is planned past the real last plant (x 3.9 m), not past the one before the gap.
+  double turn_x_m = -1e9;
+  for (const TrajectorySample& s : result.record.samples)
+    if (s.state == NavState::kExitRow) turn_x_m = std::max(turn_x_m, s.x_m);
+  CHECK(turn_x_m > 3.9 + 0.8);
+  // Without it (max_gap_m 0) the old behaviour: the row ends before the gap.
+  const RunResult before = gap_run(4.0, removed, 0.0);
+  INFO(event_log(before));
+  REQUIRE(before.metrics.rows.size() == 2);
+  CHECK(before.metrics.rows[0].missed + before.metrics.rows[1].missed >= 2);
+}
+
+TEST_CASE("navigation: one plant between two ~1 m gaps does not end the row",
+          "[navigation][row_end][gap]") {
+  // gap_runs.yaml (Husky, seed 1, row 4): a plant or two between two ~1 m gaps was too little
+  // for the search in the camera we left: the shift came 2 m early. The plant between the gaps
+  // moves the row end, and the row after the second gap is then seen in time.
+  const auto removed = [](double x_m) {
+    return (x_m > 1.55 && x_m < 2.5) || (x_m > 2.6 && x_m < 3.55);
+  };
+  const RunResult result = gap_run(5.0, removed, 1.2);
+  const std::string log = event_log(result);
+  INFO(log);
+  CHECK(result.stop.code == StopCode::kFieldDone);
+  CHECK(result.metrics.rows_visited == 2);
+  REQUIRE(result.metrics.rows.size() == 2);
+  CHECK(result.metrics.rows[0].missed == 0);
+  CHECK(result.metrics.rows[1].missed <= 1);
+  const RunResult before = gap_run(5.0, removed, 0.0);
+  INFO(event_log(before));
+  REQUIRE(before.metrics.rows.size() == 2);
+  CHECK(before.metrics.rows[0].missed + before.metrics.rows[1].missed >= 2);
+}

@@ -100,6 +100,12 @@ struct NavigationConfig {
   // scattered weeds and specks do not add up to it. 0: any crop counts.
   double row_min_area_m2 = 0.004;
   double row_max_slope_step = 0.05;
+  // The longest gap in a row (runs of missing plants) the row-end decision bridges: in exit_row
+  // a plant-sized blob on the row's line at most this far past its last plant, seen by the
+  // camera we left, means the row goes on (gap_runs.yaml: gaps up to 1 m). Opt-in (1.0 for
+  // fields with gaps): on straight rows with gaps it removes the early shifts, but on the
+  // s_shape field's bends the longer way out drove the robot off the row (core/NAVIGATION.md).
+  double max_gap_m = 0.0;
   double next_row_side = 1.0;  // +1: next row on the robot's left (+y_R); -1: right
   int min_crops_for_fit = 2;
   double fit_inlier_m = 0.05;
@@ -167,6 +173,9 @@ struct NavigationConfig {
             "ground area of the window fit's inliers needed to count as a row (0: any crop)");
     v.field("row_max_slope_step", row_max_slope_step, Unit{}, Range{0.001, 2.0},
             "follow_row: largest change of the window's slope by one frame's fit");
+    v.field("max_gap_m", max_gap_m, Unit{"m"}, Range{0.0, 5.0},
+            "longest gap in a row: plants on the row's line up to this far past its last plant "
+            "move the row end (0: off)");
     v.choice("next_row_side", next_row_side, {{"left", 1.0}, {"right", -1.0}},
              "side of the next row, in the robot frame at the start");
     v.field("min_crops_for_fit", min_crops_for_fit, Unit{}, Range{2, 1000},
@@ -341,6 +350,23 @@ class Navigation {
   /// running counts, not any crops that fill the window.
   bool resume_after_gap(double stamp_s, const DetectionSource& detect, Selection& sel,
                         NavigationOutput& out, bool row_like_only = false);
+  /// exit_row: plant-sized crops of camera `id` on the row (fitted on row_track_, as followed
+  /// up to the row end) past its last plant, within max_gap_m of it, are remembered (dead
+  /// reckoning) across frames; the row end moves onto the farthest of them. True when it moved.
+  bool extend_row_past_gap(CameraId id, const Selection& selection);
+  /// Adds the window's crops to row_track_ (merging repeated sightings of one plant).
+  void remember_row_crops(CameraId id, const Selection& selection);
+  /// The row in R near its end: y = a + b·t + c·t², t = x - x0_m (c = 0 unless it bends).
+  struct RowCurve {
+    double x0_m = 0.0, a = 0.0, b = 0.0, c = 0.0;
+    double y_at(double x_m) const {
+      const double t = x_m - x0_m;
+      return a + b * t + c * t * t;
+    }
+    double slope_at(double x_m) const { return b + 2.0 * c * (x_m - x0_m); }
+  };
+  /// Robust fit of the last metres of row_track_ before the row end; false when too few.
+  bool fit_row_track(RowCurve& curve) const;
   /// The exit_row decision: shift to the next row, or resume following after a gap.
   void leave_row(double stamp_s, const DetectionSource& detect, const Detections& primary,
                  Selection& selection, NavigationOutput& out, const std::string& why);
@@ -360,7 +386,16 @@ class Navigation {
   double blind_distance_m_ = 0.0;  // along the row axis, in the direction of travel
   double exit_travel_m_ = 0.0;     // |path| driven in exit_row (dead reckoning)
   int gap_row_frames_ = 0;         // exit_row: frames running the row was found after a gap
-  double row_end_x_m_ = 0.0;       // x_R of the row's last plant (dead reckoning)
+  // exit_row: the plants after a gap seen on the row's line (see extend_row_past_gap).
+  struct GapCrop {
+    double x_m, y_m, area_m2;
+    int frames;  // frames that saw it
+  };
+  std::vector<GapCrop> gap_crops_;
+  // The row's crops seen in the window while following and exiting (dead reckoning, one entry
+  // per plant), the last metres of it: the row past its end is fitted on them.
+  std::vector<GapCrop> row_track_;
+  double row_end_x_m_ = 0.0;  // x_R of the row's last plant (dead reckoning)
   bool row_end_known_ = false;
   double speed_now_mps_ = 0.0;       // |v| of the last command
   double v_now_mps_ = 0.0;           // signed v of the last command
