@@ -266,6 +266,23 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
   const bool settling = state_ == NavState::kFollowRow && follow_distance_m_ < kSettleOnRowM;
   const bool bounded = config_.row_max_step_m > 0.0 && !settling &&
                        (state_ != NavState::kEnterRow || rows_followed_ > 0);
+  // Per metre driven since the last fit as well (row_max_turn_per_m, row_max_shift_per_m):
+  // the row turns and drifts in R with the distance, so a slow robot gets tighter bounds.
+  const double since_fit_s =
+      last_fit_stamp_s_ >= 0.0 ? std::max(0.0, last_stamp_s_ - last_fit_stamp_s_) : 1e9;
+  last_fit_stamp_s_ = last_stamp_s_;
+  const double travel_m =
+      (dead_reckoning_ ? speed_now_mps_ : config_.forward_speed_mps) * since_fit_s;
+  // Only past a row's first kSettleM: in enter_row the robot turns onto the row (the commands'
+  // yaw, not the distance, is what the dead-reckoned window gets wrong), and a row entered at
+  // an angle leaves the window turned against it for a while (weeds_uniform, self-built robot,
+  // S field, seed 2: bounded from 0.5 m on, it kept a diagonal through the weeds and lost row 4).
+  const bool on_row = state_ == NavState::kFollowRow && follow_distance_m_ >= kSettleM;
+  auto per_metre = [&](double per_frame, double per_m) {
+    return per_m > 0.0 && on_row ? std::min(per_frame, per_m * travel_m) : per_frame;
+  };
+  const double max_slope_step = per_metre(config_.row_max_slope_step, config_.row_max_turn_per_m);
+  const double max_step_m = per_metre(config_.row_max_step_m, config_.row_max_shift_per_m);
   const GroundWindow before = window_;
   bool clamped = false;
   Vec3 g0, g1;
@@ -276,8 +293,8 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
     sel.since_frame.to_now(g1.x, g1.y);
     if (std::abs(g1.x - g0.x) > 1e-6) {
       double slope = std::clamp((g1.y - g0.y) / (g1.x - g0.x), -1.0, 1.0);
-      if (bounded && std::abs(slope - before.slope) > config_.row_max_slope_step) {
-        slope = before.slope + std::copysign(config_.row_max_slope_step, slope - before.slope);
+      if (bounded && std::abs(slope - before.slope) > max_slope_step) {
+        slope = before.slope + std::copysign(max_slope_step, slope - before.slope);
         clamped = true;
       }
       window_.slope = slope;
@@ -299,8 +316,8 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
     mx /= n;
     my /= n;
     const double predicted_y = before.offset_m + before.slope * mx;
-    if (bounded && std::abs(my - predicted_y) > config_.row_max_step_m) {
-      my = predicted_y + std::copysign(config_.row_max_step_m, my - predicted_y);
+    if (bounded && std::abs(my - predicted_y) > max_step_m) {
+      my = predicted_y + std::copysign(max_step_m, my - predicted_y);
       clamped = true;
     }
     window_.offset_m = my - window_.slope * mx;

@@ -603,6 +603,59 @@ TEST_CASE("navigation: one frame's fit moves a followed row's window by at most 
   CHECK(nav.window().offset_m == Approx(config.row_max_step_m).margin(0.003));
 }
 
+// worlds/stress/weeds_patchy.yaml (Husky, seed 0): a weed patch beside the row outweighed its
+// crops frame after frame, and 0.05 of slope per frame (1 rad/s at 20 Hz) turned the window onto
+// the patch within half a second. A row bends with the distance driven, not per frame.
+TEST_CASE("navigation: a fit turns a followed row's window by at most row_max_turn_per_m per metre",
+          "[navigation][weeds]") {
+  const CameraSetup front = camera(false), back = camera(true);
+  // The window after one frame in which the "row" (a line through a patch) turns by
+  // `slope_jump` and moves `lateral_jump_m` aside, `into_row_m` into a followed row.
+  auto window_after = [&](double turn_per_m, double shift_per_m, double frame_s, double slope_jump,
+                          double lateral_jump_m, double into_row_m = 2.0) {
+    NavigationConfig config = test_config();
+    config.row_max_turn_per_m = turn_per_m;
+    config.row_max_shift_per_m = shift_per_m;
+    Navigation nav(config, front, back);
+    double slope = 0.0, lateral_m = 0.0;
+    int k = 0;
+    auto tick = [&] {
+      std::vector<std::pair<double, double>> xy;
+      for (const auto& [x, y] : row_points(0.0)) xy.push_back({x, lateral_m + slope * x});
+      return nav.update(k++ * frame_s, [&](CameraId id, Detections& out) {
+        out = id == CameraId::kFront ? blobs_at(front, xy, 0.003) : Detections{};
+        return true;
+      });
+    };
+    // At 0.5 m/s (no commands: the cruise speed), past the free entry.
+    while (k * frame_s * config.forward_speed_mps < into_row_m - 1e-9) tick();
+    REQUIRE(nav.state() == NavState::kFollowRow);
+    REQUIRE(std::abs(nav.window().slope) < 0.005);
+    REQUIRE(std::abs(nav.window().offset_m) < 0.005);
+    slope = slope_jump;
+    lateral_m = lateral_jump_m;
+    const NavigationOutput out = tick();
+    CHECK(out.feature_from_window);
+    return nav.window();
+  };
+  const NavigationConfig defaults = test_config();
+  const double v_mps = defaults.forward_speed_mps;
+  // Off: the per-frame bounds (the fit turns by 0.08, its crops stay inside the window).
+  CHECK(window_after(0.0, 0.0, 0.05, 0.08, 0.0).slope ==
+        Approx(defaults.row_max_slope_step).margin(1e-6));
+  CHECK(window_after(0.0, 0.0, 0.05, 0.0, 0.1).offset_m ==
+        Approx(defaults.row_max_step_m).margin(0.003));
+  // 0.4 per metre: 0.01 at 20 Hz, half of it at 40 Hz (the same turn per metre driven).
+  CHECK(window_after(0.4, 0.0, 0.05, 0.08, 0.0).slope == Approx(0.4 * v_mps * 0.05).margin(1e-6));
+  CHECK(window_after(0.4, 0.0, 0.025, 0.08, 0.0).slope == Approx(0.4 * v_mps * 0.025).margin(1e-6));
+  // In the row's first 1.5 m (the entry may have left the window turned) per frame only.
+  CHECK(window_after(0.4, 0.0, 0.05, 0.08, 0.0, 1.0).slope ==
+        Approx(defaults.row_max_slope_step).margin(1e-6));
+  // Sideways 0.1 m per metre: 2.5 mm at 20 Hz instead of row_max_step_m.
+  CHECK(window_after(0.0, 0.1, 0.05, 0.0, 0.1).offset_m ==
+        Approx(0.1 * v_mps * 0.05).margin(0.001));
+}
+
 TEST_CASE("navigation: a frame 150 ms old is moved by the commands sent since it was taken",
           "[navigation][latency]") {
   // The s_curve headland steers on the window line: with 150 ms of image latency and the robot

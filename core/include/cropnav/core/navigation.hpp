@@ -100,6 +100,12 @@ struct NavigationConfig {
   // scattered weeds and specks do not add up to it. 0: any crop counts.
   double row_min_area_m2 = 0.004;
   double row_max_slope_step = 0.05;
+  // The same bounds per metre driven since the window's last fit (the smaller bound holds): a
+  // row's direction and place in R change with the distance travelled along it (the S field
+  // bends ≤ 0.14/m), not with the frame rate, and a weed patch beside the row must not turn
+  // the window onto itself within a few frames. 0: the per-frame bounds alone.
+  double row_max_turn_per_m = 0.2;
+  double row_max_shift_per_m = 0.1;
   double next_row_side = 1.0;  // +1: next row on the robot's left (+y_R); -1: right
   int min_crops_for_fit = 2;
   double fit_inlier_m = 0.05;
@@ -167,6 +173,12 @@ struct NavigationConfig {
             "ground area of the window fit's inliers needed to count as a row (0: any crop)");
     v.field("row_max_slope_step", row_max_slope_step, Unit{}, Range{0.001, 2.0},
             "follow_row: largest change of the window's slope by one frame's fit");
+    v.field("row_max_turn_per_m", row_max_turn_per_m, Unit{"1/m"}, Range{0.0, 100.0},
+            "follow_row: largest change of the window's slope by a fit per metre driven since "
+            "the last fit (0: row_max_slope_step alone)");
+    v.field("row_max_shift_per_m", row_max_shift_per_m, Unit{"m/m"}, Range{0.0, 100.0},
+            "follow_row: largest sideways move of the window by a fit per metre driven since the "
+            "last fit (0: row_max_step_m alone)");
     v.choice("next_row_side", next_row_side, {{"left", 1.0}, {"right", -1.0}},
              "side of the next row, in the robot frame at the start");
     v.field("min_crops_for_fit", min_crops_for_fit, Unit{}, Range{2, 1000},
@@ -373,6 +385,7 @@ class Navigation {
   };
   std::deque<SentCommand> sent_;    // the last second's commands, for frames older than now
   double follow_distance_m_ = 0.0;  // travelled in the current follow_row segment
+  double last_fit_stamp_s_ = -1.0;  // when a fit last moved the window (< 0: never)
   double distance_without_row_m_ = 0.0;
   int rows_followed_ = 0;
   bool finished_field_ = false;
