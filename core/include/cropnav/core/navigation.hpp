@@ -104,8 +104,8 @@ struct NavigationConfig {
   // row's direction and place in R change with the distance travelled along it (the S field
   // bends ≤ 0.14/m), not with the frame rate, and a weed patch beside the row must not turn
   // the window onto itself within a few frames. 0: the per-frame bounds alone.
-  double row_max_turn_per_m = 0.2;
-  double row_max_shift_per_m = 0.1;
+  double row_max_turn_per_m = 0.0;
+  double row_max_shift_per_m = 0.0;
   double next_row_side = 1.0;  // +1: next row on the robot's left (+y_R); -1: right
   int min_crops_for_fit = 2;
   double fit_inlier_m = 0.05;
