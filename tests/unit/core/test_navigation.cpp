@@ -994,6 +994,23 @@ RunResult gap_run(double length_m, const std::function<bool(double x_m)>& remove
   });
 }
 
+/// Both rows of gap_run's field driven, row 0 (with its gaps) without a missed plant.
+void check_gap_bridged(const RunResult& result) {
+  INFO(event_log(result));
+  CHECK(result.stop.code == StopCode::kFieldDone);
+  CHECK(result.metrics.rows_visited == 2);
+  REQUIRE(result.metrics.rows.size() == 2);
+  CHECK(result.metrics.rows[0].missed == 0);
+  CHECK(result.metrics.rows[1].missed <= 1);
+}
+
+/// The same field with max_gap_m 0: the old failure, the row ends before a gap.
+void check_gap_not_bridged(const RunResult& before) {
+  INFO(event_log(before));
+  REQUIRE(before.metrics.rows.size() == 2);
+  CHECK(before.metrics.rows[0].missed + before.metrics.rows[1].missed >= 2);
+}
+
 }  // namespace
 
 TEST_CASE("navigation: one or two plants after a gap at the row end are the row",
@@ -1005,23 +1022,15 @@ TEST_CASE("navigation: one or two plants after a gap at the row end are the row"
   // across frames, move the row end.
   const auto removed = [](double x_m) { return (x_m > 2.75 && x_m < 3.7) || x_m > 3.95; };
   const RunResult result = gap_run(4.0, removed, 1.2);
-  const std::string log = event_log(result);
-  INFO(log);
-  CHECK(result.stop.code == StopCode::kFieldDone);
-  CHECK(result.metrics.rows_visited == 2);
-  REQUIRE(result.metrics.rows.size() == 2);
-  CHECK(result.metrics.rows[0].missed == 0);
-  CHECK(result.metrics.rows[1].missed <= 1);
+  check_gap_bridged(result);
+  INFO(event_log(result));
   // The halt is planned past the real last plant (x 3.9 m), not past the one before the gap.
   double turn_x_m = -1e9;
   for (const TrajectorySample& s : result.record.samples)
     if (s.state == NavState::kExitRow) turn_x_m = std::max(turn_x_m, s.x_m);
   CHECK(turn_x_m > 3.9 + 0.8);
   // Without it (max_gap_m 0) the old behaviour: the row ends before the gap.
-  const RunResult before = gap_run(4.0, removed, 0.0);
-  INFO(event_log(before));
-  REQUIRE(before.metrics.rows.size() == 2);
-  CHECK(before.metrics.rows[0].missed + before.metrics.rows[1].missed >= 2);
+  check_gap_not_bridged(gap_run(4.0, removed, 0.0));
 }
 
 TEST_CASE("navigation: one plant between two ~1 m gaps does not end the row",
@@ -1032,16 +1041,6 @@ TEST_CASE("navigation: one plant between two ~1 m gaps does not end the row",
   const auto removed = [](double x_m) {
     return (x_m > 1.55 && x_m < 2.5) || (x_m > 2.6 && x_m < 3.55);
   };
-  const RunResult result = gap_run(5.0, removed, 1.2);
-  const std::string log = event_log(result);
-  INFO(log);
-  CHECK(result.stop.code == StopCode::kFieldDone);
-  CHECK(result.metrics.rows_visited == 2);
-  REQUIRE(result.metrics.rows.size() == 2);
-  CHECK(result.metrics.rows[0].missed == 0);
-  CHECK(result.metrics.rows[1].missed <= 1);
-  const RunResult before = gap_run(5.0, removed, 0.0);
-  INFO(event_log(before));
-  REQUIRE(before.metrics.rows.size() == 2);
-  CHECK(before.metrics.rows[0].missed + before.metrics.rows[1].missed >= 2);
+  check_gap_bridged(gap_run(5.0, removed, 1.2));
+  check_gap_not_bridged(gap_run(5.0, removed, 0.0));
 }
