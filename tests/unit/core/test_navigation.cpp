@@ -60,6 +60,38 @@ struct Script {
 
 }  // namespace
 
+TEST_CASE("navigation: each camera is asked for at most one frame a tick", "[navigation]") {
+  // A second grab of a camera in the same tick gets no new frame (the run loop counts it stale
+  // and it read as an empty view), so the decisions of one tick share its frames. Through a
+  // whole scripted field, the exit_row ticks (which ask the camera left) included; without the
+  // one-frame cache in Navigation::update a camera is asked twice in a tick (2 == 1).
+  const CameraSetup front = camera(false), back = camera(true);
+  NavigationConfig config = test_config();
+  config.max_gap_m = 1.0;  // its exit_row ask as well
+  Navigation nav(config, front, back);
+  int most_grabs = 0, exit_ticks = 0;
+  for (int tick = 0; tick < 400 && nav.state() != NavState::kDone; ++tick) {
+    std::vector<double> f, b;
+    if (tick < 40) f = b = {0.0};
+    if (tick >= 40 && tick < 60) b = {0.0};
+    if (tick >= 80 && tick < 140) b = {0.5};
+    if (tick >= 140 && tick < 160) f = {0.5};
+    int grabs[2] = {0, 0};
+    const NavigationOutput o = nav.update(tick * 0.05, [&](CameraId id, Detections& out) {
+      ++grabs[id == CameraId::kFront ? 0 : 1];
+      out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b);
+      return true;
+    });
+    // Dead reckoning on: the row-end and gap decisions of exit_row that ask the camera left.
+    nav.on_command(VelocityCommand{o.v_ref_mps, 0.0}, 0.05, tick * 0.05);
+    most_grabs = std::max({most_grabs, grabs[0], grabs[1]});
+    exit_ticks += nav.state() == NavState::kExitRow;
+  }
+  CHECK(nav.finished_field());
+  CHECK(exit_ticks > 0);
+  CHECK(most_grabs == 1);
+}
+
 TEST_CASE("navigation: scripted detections go follow -> exit -> enter -> follow -> done",
           "[navigation]") {
   const CameraSetup front = camera(false), back = camera(true);
