@@ -236,6 +236,7 @@ class HoughDetector final : public Detector {
 
   void detect(const ImageView& frame, const DetectOptions& options, Detections& out) override {
     out.clear();
+    readings_used_ = 0;  // a new index image
     const cv::Mat image = exg::wrap_color_view(frame);
     exg::segment_vegetation(image, veg_, scratch_, veg_result_, frame.format);
     out.plants = veg_result_.plants;
@@ -777,11 +778,7 @@ class HoughDetector final : public Detector {
     ProfileOptions po;
     LatticeFitOptions fo;
     if (!profile_options(po, fo)) return;
-    const cv::Mat& index = scratch_.exg8;
-    auto coherence = [&](const Lattice& m) {
-      return profile_coherence(index.ptr<std::uint8_t>(0), index.cols, index.rows, index.step[0],
-                               veg_result_.scale, m, po);
-    };
+    auto coherence = [&](const Lattice& m) { return profile_reading(m, po, true).coherence; };
     const double own = coherence(model);
     double best = std::max(0.0, own) * p_.double_spacing_margin;
     Lattice chosen = model;
@@ -957,20 +954,62 @@ class HoughDetector final : public Detector {
   // v_from.
   void read_profile_points(const Lattice& model, int height, const ProfileOptions& po,
                            double v_from, double v_to, std::vector<LatticePoint>& pts) {
-    const cv::Mat& index = scratch_.exg8;
-    profile_points(index.ptr<std::uint8_t>(0), index.cols, index.rows, index.step[0],
-                   veg_result_.scale, model, po, pts);
-    std::size_t kept = 0;
-    for (const LatticePoint& q : pts)
-      if (q.v_px >= v_from && q.v_px <= v_to)
-        pts[kept++] = {q.u_px, q.v_px,
-                       q.weight * p_.profile_weight * model.d_at(q.v_px) * po.row_step};
-    pts.resize(kept);
+    const ProfileReading& reading = profile_reading(model, po, false);
+    pts.clear();
+    for (const LatticePoint& q : reading.points)
+      // !(v < v_min_px): the rows profile_points itself would skip with po (a reading of the
+      // same model from higher up may serve).
+      if (!(q.v_px < po.v_min_px) && q.v_px >= v_from && q.v_px <= v_to)
+        pts.push_back(
+            {q.u_px, q.v_px, q.weight * p_.profile_weight * model.d_at(q.v_px) * po.row_step});
     if (p_.profile_runs) {
       lattice_points(model, height, 1, run_points_);
       for (const LatticePoint& q : run_points_)
         if (q.v_px >= v_from) pts.push_back(q);
     }
+  }
+
+  // The index image read around a model's rows (lattice.hpp, profile_points: the points before
+  // read_profile_points filters and weights them, and the coherence of the same windows). A
+  // frame reads the same model more than once (a profile round's in-phase test and the next
+  // round; the double-spacing check, the wide lattice's refit and the bottom lattice), so the
+  // last few readings of the frame are kept. A reading serves a request with the same options
+  // whose v_min_px is not above its own (its points are filtered by v); the coherence only one
+  // with the same v_min_px.
+  struct ProfileReading {
+    Lattice model;
+    ProfileOptions po;
+    std::vector<LatticePoint> points;
+    double coherence = 0.0;
+  };
+  static bool same_model(const Lattice& a, const Lattice& b) {
+    return a.v_bottom_px == b.v_bottom_px && a.c0 == b.c0 && a.c1 == b.c1 && a.c2 == b.c2 &&
+           a.c3 == b.c3 && a.d0 == b.d0 && a.d1 == b.d1 && a.d2 == b.d2;
+  }
+  static bool serves(const ProfileOptions& have, const ProfileOptions& want, bool same_v_min) {
+    return have.min_spacing_px == want.min_spacing_px && have.row_step == want.row_step &&
+           have.col_step == want.col_step && have.level_lo == want.level_lo &&
+           have.level_hi == want.level_hi && have.row_mean_frac == want.row_mean_frac &&
+           have.min_concentration == want.min_concentration &&
+           (same_v_min ? have.v_min_px == want.v_min_px : have.v_min_px <= want.v_min_px);
+  }
+  const ProfileReading& profile_reading(const Lattice& model, const ProfileOptions& po,
+                                        bool need_coherence) {
+    for (int i = 0; i < readings_used_; ++i) {
+      const ProfileReading& r = readings_[static_cast<std::size_t>(i)];
+      if (same_model(r.model, model) && serves(r.po, po, need_coherence)) return r;
+    }
+    // Round robin over the slots once all are used.
+    const int slot = readings_used_ < static_cast<int>(readings_.size())
+                         ? readings_used_++
+                         : (next_reading_++ % static_cast<int>(readings_.size()));
+    ProfileReading& r = readings_[static_cast<std::size_t>(slot)];
+    r.model = model;
+    r.po = po;
+    const cv::Mat& index = scratch_.exg8;
+    profile_points(index.ptr<std::uint8_t>(0), index.cols, index.rows, index.step[0],
+                   veg_result_.scale, model, po, r.points, &r.coherence);
+    return r;
   }
 
   // Points of one row from the mask's horizontal runs: the centre of every run no wider than
@@ -1174,6 +1213,8 @@ class HoughDetector final : public Detector {
   std::vector<LatticePoint> profile_points_, run_points_, phase_points_, refine_points_,
       row_points_;
   std::vector<int> refine_row_of_;
+  std::array<ProfileReading, 6> readings_;
+  int readings_used_ = 0, next_reading_ = 0;
   std::vector<double> grid_, sparse_;
   std::vector<int> touched_;
   int veg_width_ = 0;

@@ -49,6 +49,62 @@ int Lattice::nearest(double u_px, double v_px, double& residual) const {
   return static_cast<int>(std::clamp(k, -1e6, 1e6));
 }
 
+namespace {
+
+// The usable points of a fit, once per call: their height fraction t (the same expression as
+// Lattice::t, so every value below is bit-identical to evaluating the model per point) and
+// weight. Reused between calls (the fit runs a few dozen times a frame).
+struct FitPoint {
+  double u_px, t, weight;
+};
+thread_local std::vector<FitPoint> fit_points;
+
+// One reweighted least-squares pass of fit_lattice. kS, kQ: the S term c3 and the spacing
+// curvature d2 are fitted; without them their features are 0, so their rows and columns of the
+// normal equations stay exactly 0 and are not summed (the speed of the starts' fits).
+template <bool kS, bool kQ>
+int accumulate(const std::vector<FitPoint>& pts, const Lattice& m, const LatticeFitOptions& options,
+               Mat& ata, Vec& atb, double& used_weight) {
+  constexpr int kLast = kQ ? 7 : (kS ? 6 : 5);  // features 0 .. kLast - 1 (f[5] = 0 without kS)
+  int used = 0;
+  for (const FitPoint& p : pts) {
+    const double t = p.t;
+    const double d = m.d0 + (m.d1 + m.d2 * t) * t;  // Lattice::d_at
+    if (!(d > options.min_spacing_px)) continue;
+    const double c = m.c0 + (m.c1 + (m.c2 + m.c3 * t) * t) * t;  // Lattice::c_at
+    // Lattice::nearest
+    const double x = (p.u_px - c) / d;
+    const double kf = std::floor(x + 0.5);
+    const double r = x - kf;
+    const int k = static_cast<int>(std::clamp(kf, -1e6, 1e6));
+    if (std::abs(r) > options.inlier_frac) continue;
+    const double z = r / options.tukey_frac;
+    if (std::abs(z) >= 1.0) continue;
+    const double bw = (1.0 - z * z) * (1.0 - z * z);
+    // Residuals in spacings: u / d against the features / d.
+    const double w = p.weight * bw / (d * d);
+    const double target_px = p.u_px - (kS ? 0.0 : m.c3 * t * t * t) - (kQ ? 0.0 : k * m.d2 * t * t);
+    // Without the S term (the spacing curvature) its feature is 0 (c3, d2 keep their start
+    // values, see fit_lattice).
+    const Vec f{
+        1.0, t, static_cast<double>(k), k * t, t * t, kS ? t * t * t : 0.0, kQ ? k * t * t : 0.0};
+    for (int i = 0; i < kLast; ++i) {
+      if (!kS && i == 5) continue;
+      const double wi = w * f[i];
+      for (int j = 0; j < kLast; ++j) {
+        if (!kS && j == 5) continue;
+        ata[i][j] += wi * f[j];
+      }
+      atb[i] += wi * target_px;
+    }
+    ++used;
+    used_weight += p.weight * bw;
+  }
+  return used;
+}
+
+}  // namespace
+
 bool fit_lattice(const std::vector<LatticePoint>& points, Lattice& model,
                  const LatticeFitOptions& options, std::vector<int>* row_of) {
   Lattice m = model;
@@ -56,42 +112,20 @@ bool fit_lattice(const std::vector<LatticePoint>& points, Lattice& model,
   double total_weight = 0.0;
   for (const LatticePoint& p : points) total_weight += std::max(0.0, p.weight);
   if (points.size() < 3 || total_weight <= 0.0) return false;
+  std::vector<FitPoint>& pts = fit_points;
+  pts.clear();
+  for (const LatticePoint& p : points)
+    if (p.weight > 0.0) pts.push_back({p.u_px, m.t(p.v_px), p.weight});
   for (int it = 0; it < options.iterations; ++it) {
     Mat ata{};
     Vec atb{};
-    int used = 0;
     double used_weight = 0.0;
-    for (const LatticePoint& p : points) {
-      if (!(p.weight > 0.0)) continue;
-      const double d = m.d_at(p.v_px);
-      if (!(d > options.min_spacing_px)) continue;
-      double r = 0.0;
-      const int k = m.nearest(p.u_px, p.v_px, r);
-      if (std::abs(r) > options.inlier_frac) continue;
-      const double z = r / options.tukey_frac;
-      if (std::abs(z) >= 1.0) continue;
-      const double bw = (1.0 - z * z) * (1.0 - z * z);
-      // Residuals in spacings: u / d against the features / d.
-      const double w = p.weight * bw / (d * d);
-      const double t = m.t(p.v_px);
-      const double target_px = p.u_px - (options.s_bend ? 0.0 : m.c3 * t * t * t) -
-                               (options.d_quad ? 0.0 : k * m.d2 * t * t);
-      // Without the S term (the spacing curvature) its feature is 0 (c3, d2 keep their start
-      // values, see below).
-      const Vec f{1.0,
-                  t,
-                  static_cast<double>(k),
-                  k * t,
-                  t * t,
-                  options.s_bend ? t * t * t : 0.0,
-                  options.d_quad ? k * t * t : 0.0};
-      for (int i = 0; i < kN; ++i) {
-        for (int j = 0; j < kN; ++j) ata[i][j] += w * f[i] * f[j];
-        atb[i] += w * f[i] * target_px;
-      }
-      ++used;
-      used_weight += p.weight * bw;
-    }
+    const int used =
+        options.s_bend
+            ? (options.d_quad ? accumulate<true, true>(pts, m, options, ata, atb, used_weight)
+                              : accumulate<true, false>(pts, m, options, ata, atb, used_weight))
+            : (options.d_quad ? accumulate<false, true>(pts, m, options, ata, atb, used_weight)
+                              : accumulate<false, false>(pts, m, options, ata, atb, used_weight));
     if (used < 3) return false;
     // Weak prior on the spacing terms (in spacings of the bottom row).
     const double lambda = options.prior_weight * used_weight / (d0_start * d0_start);
@@ -283,11 +317,15 @@ void for_each_window(const std::uint8_t* image, int cols, int rows, std::size_t 
 
 void profile_points(const std::uint8_t* image, int cols, int rows, std::size_t stride, double scale,
                     const Lattice& model, const ProfileOptions& options,
-                    std::vector<LatticePoint>& points) {
+                    std::vector<LatticePoint>& points, double* coherence) {
   points.clear();
   const int span = std::max(1, options.level_hi - options.level_lo);
+  // The same sums, in the same order, as profile_coherence.
+  double in_phase = 0.0, total = 0.0;
   for_each_window(image, cols, rows, stride, scale, model, options,
                   [&](double v, double d, double u_k, double mass, double re, double im) {
+                    in_phase += re;
+                    total += mass;
                     const double r = std::hypot(re, im);
                     if (r < options.min_concentration * mass) return;
                     // The window's phase 0 is its centre u_k (the table's angle is 2 pi (f - k)).
@@ -295,6 +333,7 @@ void profile_points(const std::uint8_t* image, int cols, int rows, std::size_t s
                     const double u_img = u_k + offset * d;
                     points.push_back({(u_img + 0.5) * scale - 0.5, v, r / (d * span)});
                   });
+  if (coherence) *coherence = total > 0.0 ? in_phase / total : 0.0;
 }
 
 double profile_coherence(const std::uint8_t* image, int cols, int rows, std::size_t stride,

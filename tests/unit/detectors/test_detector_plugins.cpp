@@ -327,3 +327,43 @@ TEST_CASE("hough refines each row's far part on its own", "[hough]") {
   CHECK(refined < 0.8 * joint);
   CHECK(refined < 0.03);
 }
+
+// The hough detector keeps the last few profile readings of a frame (the same model is read
+// more than once a frame); a frame's rows must not depend on the frames before it. CRBD 160
+// (a lattice at half the spacing, refitted at twice it) and 195 (rows that slip toward the
+// top) exercise the readings most; 001 is read fresh and after them.
+TEST_CASE("hough: a frame's rows do not depend on the frames before it", "[hough]") {
+  auto read = [](const char* number) {
+    const std::string dir = std::string(CROPNAV_SHARED_DATA_DIR) + "/real_rows/crbd/images/";
+    cv::Mat img = cv::imread(dir + "crop_row_" + number + ".JPG", cv::IMREAD_UNCHANGED);
+    if (img.empty()) img = cv::imread(dir + "crop_row_" + number + ".jpg", cv::IMREAD_UNCHANGED);
+    return img;
+  };
+  const cv::Mat a = read("001"), b = read("160"), c = read("195");
+  REQUIRE(!a.empty());
+  REQUIRE(!b.empty());
+  REQUIRE(!c.empty());
+  auto same = [](const Detections& x, const Detections& y) {
+    REQUIRE(x.rows.size() == y.rows.size());
+    CHECK(x.tracked_row == y.tracked_row);
+    for (std::size_t i = 0; i < x.rows.size(); ++i) {
+      CHECK(x.rows[i].u0_px == y.rows[i].u0_px);
+      CHECK(x.rows[i].v0_px == y.rows[i].v0_px);
+      CHECK(x.rows[i].u1_px == y.rows[i].u1_px);
+      CHECK(x.rows[i].v1_px == y.rows[i].v1_px);
+      CHECK(x.rows[i].bend_px == y.rows[i].bend_px);
+      CHECK(x.rows[i].s_bend_px == y.rows[i].s_bend_px);
+      CHECK(x.rows[i].support == y.rows[i].support);
+    }
+  };
+  for (const cv::Mat* img : {&a, &b, &c}) {
+    Detections fresh, after;
+    make("hough")->detect(view(*img, PixelFormat::kBgr8), {}, fresh);
+    REQUIRE(!fresh.rows.empty());
+    const std::shared_ptr<Detector> det = make("hough");
+    for (const cv::Mat* before : {&a, &b, &c})
+      det->detect(view(*before, PixelFormat::kBgr8), {}, after);
+    det->detect(view(*img, PixelFormat::kBgr8), {}, after);
+    same(fresh, after);
+  }
+}

@@ -1,6 +1,7 @@
 // The hough detector's joint row model (cropnav/hough/lattice.hpp): recovers all rows from
 // points of a few rows plus weeds, from a start that is a few pixels and percent off.
 #include <algorithm>
+#include <array>
 #include <catch2/catch.hpp>
 #include <climits>
 #include <cmath>
@@ -288,4 +289,167 @@ TEST_CASE("profile coherence is high only for the rows' own spacing", "[lattice]
   CHECK(cropnav::hough::profile_coherence(img.data(), 320, 240, 320, 1.0, off, po) < -0.5);
   const std::vector<std::uint8_t> flat(320 * 240, 150);
   CHECK(std::abs(cropnav::hough::profile_coherence(flat.data(), 320, 240, 320, 1.0, t, po)) < 0.05);
+}
+
+namespace {
+
+// fit_lattice as it was before its passes were specialised for speed (2026-12-25): every point
+// evaluated through Lattice's own functions, all seven features summed. The fit must give
+// exactly (bit for bit) the same model, as the CRBD figures did not move.
+bool reference_fit(const std::vector<LatticePoint>& points, Lattice& model,
+                   const cropnav::hough::LatticeFitOptions& options) {
+  constexpr int n = 7;
+  Lattice m = model;
+  const double d0_start = m.d0, d1_start = m.d1;
+  double total_weight = 0.0;
+  for (const LatticePoint& p : points) total_weight += std::max(0.0, p.weight);
+  if (points.size() < 3 || total_weight <= 0.0) return false;
+  for (int it = 0; it < options.iterations; ++it) {
+    std::array<std::array<double, n>, n> a{};
+    std::array<double, n> b{};
+    int used = 0;
+    double used_weight = 0.0;
+    for (const LatticePoint& p : points) {
+      if (!(p.weight > 0.0)) continue;
+      const double d = m.d_at(p.v_px);
+      if (!(d > options.min_spacing_px)) continue;
+      double r = 0.0;
+      const int k = m.nearest(p.u_px, p.v_px, r);
+      if (std::abs(r) > options.inlier_frac) continue;
+      const double z = r / options.tukey_frac;
+      if (std::abs(z) >= 1.0) continue;
+      const double bw = (1.0 - z * z) * (1.0 - z * z);
+      const double w = p.weight * bw / (d * d);
+      const double t = m.t(p.v_px);
+      const double target = p.u_px - (options.s_bend ? 0.0 : m.c3 * t * t * t) -
+                            (options.d_quad ? 0.0 : k * m.d2 * t * t);
+      const std::array<double, n> f{1.0,
+                                    t,
+                                    static_cast<double>(k),
+                                    k * t,
+                                    t * t,
+                                    options.s_bend ? t * t * t : 0.0,
+                                    options.d_quad ? k * t * t : 0.0};
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) a[i][j] += w * f[i] * f[j];
+        b[i] += w * f[i] * target;
+      }
+      ++used;
+      used_weight += p.weight * bw;
+    }
+    if (used < 3) return false;
+    const double lambda = options.prior_weight * used_weight / (d0_start * d0_start);
+    a[2][2] += lambda;
+    b[2] += lambda * d0_start;
+    a[3][3] += lambda;
+    b[3] += lambda * d1_start;
+    const double mu = options.bend_prior * used_weight / (d0_start * d0_start);
+    a[4][4] += mu;
+    if (options.s_bend) {
+      a[5][5] += mu;
+    } else {
+      a[5][5] = 1.0;
+      b[5] = 0.0;
+    }
+    if (options.d_quad) {
+      a[6][6] += lambda;
+      b[6] += lambda * m.d2;
+    } else {
+      a[6][6] = 1.0;
+      b[6] = 0.0;
+    }
+    // Gaussian elimination with partial pivoting, as lattice.cpp's solve.
+    std::array<double, n> x{};
+    for (int col = 0; col < n; ++col) {
+      int piv = col;
+      for (int r = col + 1; r < n; ++r)
+        if (std::abs(a[r][col]) > std::abs(a[piv][col])) piv = r;
+      if (std::abs(a[piv][col]) < 1e-12) return false;
+      std::swap(a[piv], a[col]);
+      std::swap(b[piv], b[col]);
+      for (int r = col + 1; r < n; ++r) {
+        const double g = a[r][col] / a[col][col];
+        for (int c = col; c < n; ++c) a[r][c] -= g * a[col][c];
+        b[r] -= g * b[col];
+      }
+    }
+    for (int r = n - 1; r >= 0; --r) {
+      double s = b[r];
+      for (int c = r + 1; c < n; ++c) s -= a[r][c] * x[c];
+      x[r] = s / a[r][r];
+    }
+    for (double xi : x)
+      if (!std::isfinite(xi)) return false;
+    Lattice next = m;
+    next.c0 = x[0];
+    next.c1 = x[1];
+    next.d0 = x[2];
+    next.d1 = x[3];
+    next.c2 = x[4];
+    if (options.s_bend) next.c3 = x[5];
+    if (options.d_quad) next.d2 = x[6];
+    if (!(next.d0 > options.min_spacing_px)) return false;
+    m = next;
+  }
+  model = m;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("lattice fit: the specialised passes give the reference fit bit for bit", "[lattice]") {
+  const Lattice t = truth();
+  std::vector<LatticePoint> pts = points_of(t, 60, 25.0, -15.0);
+  pts[3].weight = 0.0;  // ignored points
+  pts[7].weight = -1.0;
+  Lattice start = t;
+  start.c0 += 6.0;
+  start.d0 *= 1.03;
+  start.c3 = 4.0;  // held at their start values when not fitted
+  start.d2 = -3.0;
+  for (const bool s_bend : {false, true})
+    for (const bool d_quad : {false, true})
+      for (const double bend_prior : {0.0, 0.01}) {
+        cropnav::hough::LatticeFitOptions fo;
+        fo.s_bend = s_bend;
+        fo.d_quad = d_quad;
+        fo.bend_prior = bend_prior;
+        Lattice fast = start, slow = start;
+        const bool ok_fast = fit_lattice(pts, fast, fo);
+        const bool ok_slow = reference_fit(pts, slow, fo);
+        CAPTURE(s_bend, d_quad, bend_prior);
+        REQUIRE(ok_fast == ok_slow);
+        CHECK(fast.c0 == slow.c0);
+        CHECK(fast.c1 == slow.c1);
+        CHECK(fast.c2 == slow.c2);
+        CHECK(fast.c3 == slow.c3);
+        CHECK(fast.d0 == slow.d0);
+        CHECK(fast.d1 == slow.d1);
+        CHECK(fast.d2 == slow.d2);
+      }
+}
+
+// The detector reads the points and the coherence of a model in one pass.
+TEST_CASE("profile points report the coherence of the same windows", "[lattice][profile]") {
+  const Lattice t = curved_truth();
+  const std::vector<std::uint8_t> img = index_image(t, 320, 240, 100);
+  cropnav::hough::ProfileOptions po;
+  po.level_lo = 100;
+  po.level_hi = 140;
+  po.row_mean_frac = 1.0;
+  for (const double shift : {0.0, 0.3}) {
+    Lattice m = t;
+    m.c0 += shift * t.d0;
+    std::vector<LatticePoint> with, without;
+    double coherence = -2.0;
+    cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, m, po, with, &coherence);
+    cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, m, po, without);
+    CHECK(coherence == cropnav::hough::profile_coherence(img.data(), 320, 240, 320, 1.0, m, po));
+    REQUIRE(with.size() == without.size());
+    REQUIRE(!with.empty());
+    for (std::size_t i = 0; i < with.size(); ++i) {
+      CHECK(with[i].u_px == without[i].u_px);
+      CHECK(with[i].weight == without[i].weight);
+    }
+  }
 }

@@ -79,9 +79,10 @@ struct ProfileOptions {
 /// per image row and row k whose spacing window lies inside the image, at the circular
 /// centroid of the clipped index over that window, weighted by its resultant length divided
 /// by the spacing (a row of the same look counts the same at every height, in spacings).
+/// `coherence` (optional): set to profile_coherence of the same call, from the same pass.
 void profile_points(const std::uint8_t* image, int cols, int rows, std::size_t stride, double scale,
                     const Lattice& model, const ProfileOptions& options,
-                    std::vector<LatticePoint>& points);
+                    std::vector<LatticePoint>& points, double* coherence = nullptr);
 
 /// How much of the clipped index lies on the model's rows: over every window profile_points
 /// reads, the in-phase part of the first Fourier coefficient at the model's row frequency
