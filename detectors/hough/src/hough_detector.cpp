@@ -30,9 +30,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <string>
+#include <utility>
 
 #include "cropnav/core/plugin.hpp"
 #include "cropnav/core/row_fit.hpp"
@@ -255,12 +257,26 @@ class HoughDetector final : public Detector {
 
   // Sharpness (sum of squared bins) of the pencil's bottom-crossing histogram. Only the bins
   // the votes touch are summed and cleared, so a search step costs O(votes), not O(bins).
+  // The bin position of a vote, (bottom_crossing - lo) / bin - 0.5, is linear in alpha for a
+  // given beta and bin: a - alpha b, with a and b per vote computed once per (beta, bin) (the
+  // searches step alpha inside beta), so a step has no division.
   double pencil_energy(double alpha, double beta, double bin) {
     const int n = static_cast<int>(std::ceil(span_ / bin));
     if (static_cast<int>(sparse_.size()) < n) sparse_.assign(static_cast<std::size_t>(n), 0.0);
+    if (!(beta == linear_beta_ && bin == linear_bin_)) {
+      linear_beta_ = beta;
+      linear_bin_ = bin;
+      linear_.resize(votes_.size());
+      for (std::size_t j = 0; j < votes_.size(); ++j) {
+        const Vote& p = votes_[j];
+        const double s = 1.0 / ((1.0 - p.t * (1.0 - beta)) * bin);
+        linear_[j] = {p.u * s - (lo_ / bin + 0.5), p.t * s};
+      }
+    }
     touched_.clear();
-    for (const Vote& p : votes_) {
-      const double x = (bottom_crossing(p, alpha, beta) - lo_) / bin - 0.5;
+    for (std::size_t j = 0; j < votes_.size(); ++j) {
+      const Vote& p = votes_[j];
+      const double x = linear_[j].first - alpha * linear_[j].second;
       if (!(x >= 0.0) || x >= n - 1.0) continue;
       const int i = static_cast<int>(x);
       const double f = x - i;
@@ -293,6 +309,7 @@ class HoughDetector final : public Detector {
       votes_.push_back({pl.u_px, pl.v_px, std::clamp(t, 0.0, 1.0), std::sqrt(pl.area_px)});
     }
     if (static_cast<int>(votes_.size()) < p_.min_support) return;
+    linear_beta_ = linear_bin_ = std::numeric_limits<double>::quiet_NaN();  // new votes
     lo_ = -3.0 * w;
     span_ = 7.0 * w;
 
@@ -1216,6 +1233,8 @@ class HoughDetector final : public Detector {
   std::array<ProfileReading, 6> readings_;
   int readings_used_ = 0, next_reading_ = 0;
   std::vector<double> grid_, sparse_;
+  std::vector<std::pair<double, double>> linear_;  // pencil_energy: per vote a, b
+  double linear_beta_ = 0.0, linear_bin_ = 0.0;
   std::vector<int> touched_;
   int veg_width_ = 0;
   std::vector<int> row_of_;

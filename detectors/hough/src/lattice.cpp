@@ -289,25 +289,53 @@ void for_each_window(const std::uint8_t* image, int cols, int rows, std::size_t 
     const double inv_d = 1.0 / d;
     int lo = options.level_lo;
     if (options.row_mean_frac > 0.0) {
+      // An integer sum: any order gives the same; the constant strides let it vectorise.
       long sum = 0;
-      int count = 0;
-      for (int x = x0; x <= x1; x += col_step, ++count) sum += row[x];
+      const int count = x1 >= x0 ? (x1 - x0) / col_step + 1 : 0;
+      if (col_step == 1) {
+        for (int x = x0; x <= x1; ++x) sum += row[x];
+      } else if (col_step == 2) {
+        for (int x = x0; x <= x1; x += 2) sum += row[x];
+      } else {
+        for (int x = x0; x <= x1; x += col_step) sum += row[x];
+      }
       const double mean = static_cast<double>(sum) / std::max(1, count);
       lo += static_cast<int>(std::lround(options.row_mean_frac * std::max(0.0, mean - lo)));
     }
+    // The window of the pixel: kf = floor(f + 0.5), looked up again only when f + 0.5 leaves
+    // [kf, kf + 1) (f grows with x, so once a window), which is exactly floor's answer.
+    // The window's sums are kept in registers and stored when the window changes (a window is
+    // met once: the same additions in the same order as summing into the arrays).
+    double kf = -1e9;  // no window yet: -1e9 <= f + 0.5 < -1e9 + 1 fails for every pixel
+    bool in_range = false;
+    std::size_t i = 0;
+    double m_sum = 0.0, re_sum = 0.0, im_sum = 0.0;
+    auto store = [&] {
+      if (!in_range) return;
+      mass[i] += m_sum;
+      re[i] += re_sum;
+      im[i] += im_sum;
+    };
     for (int x = x0; x <= x1; x += col_step) {
       const int g = std::min(static_cast<int>(row[x]) - lo, span);
       if (g <= 0) continue;
       const double f = (x - c) * inv_d;
-      const double kf = std::floor(f + 0.5);
-      const int k = static_cast<int>(kf);
-      if (k < k_lo || k > k_hi) continue;
+      const double y_half = f + 0.5;
+      if (!(y_half >= kf && y_half < kf + 1.0)) {
+        store();
+        m_sum = re_sum = im_sum = 0.0;
+        kf = std::floor(y_half);
+        const int k = static_cast<int>(kf);
+        in_range = k >= k_lo && k <= k_hi;
+        i = static_cast<std::size_t>(k - k_lo);
+      }
+      if (!in_range) continue;
       const int phase = std::clamp(static_cast<int>((f - kf + 0.5) * kPhases + 0.5), 0, kPhases);
-      const std::size_t i = static_cast<std::size_t>(k - k_lo);
-      mass[i] += g;
-      re[i] += g * table[static_cast<std::size_t>(phase)][0];
-      im[i] += g * table[static_cast<std::size_t>(phase)][1];
+      m_sum += g;
+      re_sum += g * table[static_cast<std::size_t>(phase)][0];
+      im_sum += g * table[static_cast<std::size_t>(phase)][1];
     }
+    store();
     for (std::size_t i = 0; i < n; ++i)
       if (mass[i] > 0.0) fn(v, d, c + (k_lo + static_cast<int>(i)) * d, mass[i], re[i], im[i]);
   }

@@ -294,8 +294,8 @@ TEST_CASE("profile coherence is high only for the rows' own spacing", "[lattice]
 namespace {
 
 // fit_lattice as it was before its passes were specialised for speed (2026-12-25): every point
-// evaluated through Lattice's own functions, all seven features summed. The fit must give
-// exactly (bit for bit) the same model, as the CRBD figures did not move.
+// evaluated through Lattice's own functions, all 49 entries of the normal equations summed.
+// The fit must give exactly (bit for bit) the same model: the CRBD figures must not move.
 bool reference_fit(const std::vector<LatticePoint>& points, Lattice& model,
                    const cropnav::hough::LatticeFitOptions& options) {
   constexpr int n = 7;
