@@ -51,54 +51,105 @@ int Lattice::nearest(double u_px, double v_px, double& residual) const {
 
 namespace {
 
-// The usable points of a fit, once per call: their height fraction t (the same expression as
-// Lattice::t, so every value below is bit-identical to evaluating the model per point) and
-// weight. Reused between calls (the fit runs a few dozen times a frame).
-struct FitPoint {
-  double u_px, t, weight;
+// The usable points of a fit, once per call, as arrays: u, their height fraction t (the same
+// expression as Lattice::t, so every value below is bit-identical to evaluating the model per
+// point) and weight; and per pass the scratch of its stages. Reused between calls (the fit runs
+// a few dozen times a frame).
+struct FitScratch {
+  std::vector<double> u, t, weight;   // the usable points
+  std::vector<double> d, x;           // per point: spacing, position in spacings from row 0
+  std::vector<double> r, dd, wt, bw;  // per point near a row: residual, spacing, weight, biweight
+  std::vector<int> idx, k;            // ... its point and row
 };
-thread_local std::vector<FitPoint> fit_points;
+thread_local FitScratch fit_scratch;
 
 // One reweighted least-squares pass of fit_lattice. kS, kQ: the S term c3 and the spacing
 // curvature d2 are fitted; without them their features are 0, so their rows and columns of the
 // normal equations stay exactly 0 and are not summed (the speed of the starts' fits).
+// The divisions (most of a point's cost) are done in branch-free loops over all points, which
+// the compiler vectorises (a packed division rounds as a scalar one: the same bits); then the
+// points near a row are summed in their order, exactly as one loop over the points would.
 template <bool kS, bool kQ>
-int accumulate(const std::vector<FitPoint>& pts, const Lattice& m, const LatticeFitOptions& options,
-               Mat& ata, Vec& atb, double& used_weight) {
+int accumulate(FitScratch& s, const Lattice& m, const LatticeFitOptions& options, Mat& ata,
+               Vec& atb, double& used_weight) {
   constexpr int kLast = kQ ? 7 : (kS ? 6 : 5);  // features 0 .. kLast - 1 (f[5] = 0 without kS)
-  int used = 0;
-  for (const FitPoint& p : pts) {
-    const double t = p.t;
-    const double d = m.d0 + (m.d1 + m.d2 * t) * t;  // Lattice::d_at
+  const std::size_t n = s.u.size();
+  s.d.resize(n);
+  s.x.resize(n);
+  s.r.resize(n);
+  s.dd.resize(n);
+  s.wt.resize(n);
+  s.bw.resize(n);
+  s.idx.resize(n);
+  s.k.resize(n);
+  {
+    const double* t = s.t.data();
+    const double* u = s.u.data();
+    double* d = s.d.data();
+    double* x = s.x.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double ti = t[i];
+      const double di = m.d0 + (m.d1 + m.d2 * ti) * ti;                // Lattice::d_at
+      const double ci = m.c0 + (m.c1 + (m.c2 + m.c3 * ti) * ti) * ti;  // Lattice::c_at
+      d[i] = di;
+      x[i] = (u[i] - ci) / di;  // Lattice::nearest
+    }
+  }
+  // The nearest row; points further than inlier_frac are dropped.
+  std::size_t near = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = s.d[i];
     if (!(d > options.min_spacing_px)) continue;
-    const double c = m.c0 + (m.c1 + (m.c2 + m.c3 * t) * t) * t;  // Lattice::c_at
-    // Lattice::nearest
-    const double x = (p.u_px - c) / d;
-    const double kf = std::floor(x + 0.5);
-    const double r = x - kf;
-    const int k = static_cast<int>(std::clamp(kf, -1e6, 1e6));
+    const double kf = std::floor(s.x[i] + 0.5);
+    const double r = s.x[i] - kf;
     if (std::abs(r) > options.inlier_frac) continue;
-    const double z = r / options.tukey_frac;
-    if (std::abs(z) >= 1.0) continue;
-    const double bw = (1.0 - z * z) * (1.0 - z * z);
-    // Residuals in spacings: u / d against the features / d.
-    const double w = p.weight * bw / (d * d);
-    const double target_px = p.u_px - (kS ? 0.0 : m.c3 * t * t * t) - (kQ ? 0.0 : k * m.d2 * t * t);
+    s.idx[near] = static_cast<int>(i);
+    s.k[near] = static_cast<int>(std::clamp(kf, -1e6, 1e6));
+    s.r[near] = r;
+    s.dd[near] = d;
+    s.wt[near] = s.weight[i];
+    ++near;
+  }
+  // Biweight and weight (residuals in spacings: u / d against the features / d); a point with
+  // |z| >= 1 gets bw = 2 as a mark (a real biweight is at most 1) and is not summed.
+  {
+    const double* r = s.r.data();
+    const double* dd = s.dd.data();
+    double* wt = s.wt.data();
+    double* bw = s.bw.data();
+    const double tukey = options.tukey_frac;
+    for (std::size_t j = 0; j < near; ++j) {
+      const double z = r[j] / tukey;
+      const double b = (1.0 - z * z) * (1.0 - z * z);
+      const double w = wt[j] * b / (dd[j] * dd[j]);
+      const bool in = !(std::abs(z) >= 1.0);
+      bw[j] = in ? b : 2.0;
+      wt[j] = in ? w : 0.0;
+    }
+  }
+  int used = 0;
+  for (std::size_t j = 0; j < near; ++j) {
+    if (s.bw[j] > 1.0) continue;
+    const double w = s.wt[j], bw = s.bw[j];
+    const std::size_t i = static_cast<std::size_t>(s.idx[j]);
+    const double t = s.t[i];
+    const int k = s.k[j];
+    const double target_px = s.u[i] - (kS ? 0.0 : m.c3 * t * t * t) - (kQ ? 0.0 : k * m.d2 * t * t);
     // Without the S term (the spacing curvature) its feature is 0 (c3, d2 keep their start
     // values, see fit_lattice).
     const Vec f{
         1.0, t, static_cast<double>(k), k * t, t * t, kS ? t * t * t : 0.0, kQ ? k * t * t : 0.0};
-    for (int i = 0; i < kLast; ++i) {
-      if (!kS && i == 5) continue;
-      const double wi = w * f[i];
-      for (int j = 0; j < kLast; ++j) {
-        if (!kS && j == 5) continue;
-        ata[i][j] += wi * f[j];
+    for (int a = 0; a < kLast; ++a) {
+      if (!kS && a == 5) continue;
+      const double wa = w * f[a];
+      for (int b = 0; b < kLast; ++b) {
+        if (!kS && b == 5) continue;
+        ata[a][b] += wa * f[b];
       }
-      atb[i] += wi * target_px;
+      atb[a] += wa * target_px;
     }
     ++used;
-    used_weight += p.weight * bw;
+    used_weight += s.weight[i] * bw;
   }
   return used;
 }
@@ -112,10 +163,16 @@ bool fit_lattice(const std::vector<LatticePoint>& points, Lattice& model,
   double total_weight = 0.0;
   for (const LatticePoint& p : points) total_weight += std::max(0.0, p.weight);
   if (points.size() < 3 || total_weight <= 0.0) return false;
-  std::vector<FitPoint>& pts = fit_points;
-  pts.clear();
+  FitScratch& pts = fit_scratch;
+  pts.u.clear();
+  pts.t.clear();
+  pts.weight.clear();
   for (const LatticePoint& p : points)
-    if (p.weight > 0.0) pts.push_back({p.u_px, m.t(p.v_px), p.weight});
+    if (p.weight > 0.0) {
+      pts.u.push_back(p.u_px);
+      pts.t.push_back(m.t(p.v_px));
+      pts.weight.push_back(p.weight);
+    }
   for (int it = 0; it < options.iterations; ++it) {
     Mat ata{};
     Vec atb{};
