@@ -5,6 +5,9 @@
 #include <array>
 #include <climits>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace cropnav::hough {
 
@@ -373,9 +376,8 @@ void for_each_window(const std::uint8_t* image, int cols, int rows, std::size_t 
       re[i] += re_sum;
       im[i] += im_sum;
     };
-    for (int x = x0; x <= x1; x += col_step) {
-      const int g = std::min(static_cast<int>(row[x]) - lo, span);
-      if (g <= 0) continue;
+    // One pixel above the lower level (g > 0).
+    auto add = [&](int x, int g) {
       const double f = (x - c) * inv_d;
       const double y_half = f + 0.5;
       if (!(y_half >= kf && y_half < kf + 1.0)) {
@@ -386,11 +388,38 @@ void for_each_window(const std::uint8_t* image, int cols, int rows, std::size_t 
         in_range = k >= k_lo && k <= k_hi;
         i = static_cast<std::size_t>(k - k_lo);
       }
-      if (!in_range) continue;
+      if (!in_range) return;
       const int phase = std::clamp(static_cast<int>((f - kf + 0.5) * kPhases + 0.5), 0, kPhases);
       m_sum += g;
       re_sum += g * table[static_cast<std::size_t>(phase)][0];
       im_sum += g * table[static_cast<std::size_t>(phase)][1];
+    };
+    int x = x0;
+#if defined(__SSE2__)
+    // Most pixels of a row are soil (at or below lo): 16 of them are tested at once and only
+    // those above lo visited, in the same order as the plain loop below.
+    if ((col_step == 1 || col_step == 2) && lo >= 0) {
+      const int keep = col_step == 1 ? 0xFFFF : 0x5555;  // the sampled pixels of 16 bytes
+      const __m128i bias = _mm_set1_epi8(static_cast<char>(0x80));
+      const __m128i level = _mm_set1_epi8(static_cast<char>(std::min(lo, 255) ^ 0x80));
+      for (; lo < 255 && x + 15 <= x1; x += 16) {
+        const __m128i bytes =
+            _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + static_cast<std::size_t>(x)));
+        // Unsigned bytes > lo, as a signed compare of both with their top bit flipped.
+        int above = _mm_movemask_epi8(_mm_cmpgt_epi8(_mm_xor_si128(bytes, bias), level)) & keep;
+        while (above) {
+          const int b = __builtin_ctz(static_cast<unsigned>(above));
+          above &= above - 1;
+          add(x + b, std::min(static_cast<int>(row[x + b]) - lo, span));
+        }
+      }
+      if (lo >= 255) x = x1 + 1;  // no byte is above lo
+    }
+#endif
+    for (; x <= x1; x += col_step) {
+      const int g = std::min(static_cast<int>(row[x]) - lo, span);
+      if (g <= 0) continue;
+      add(x, g);
     }
     store();
     for (std::size_t i = 0; i < n; ++i)
