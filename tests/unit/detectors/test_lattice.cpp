@@ -453,3 +453,100 @@ TEST_CASE("profile points report the coherence of the same windows", "[lattice][
     }
   }
 }
+
+namespace {
+
+// profile_points as it was before its rows were scanned 16 pixels at a time and summed in
+// registers (2026-12-25): every sampled pixel tested, its window found by floor, summed into
+// arrays. The fast reading must give the same points bit for bit.
+std::vector<LatticePoint> reference_profile(const std::vector<std::uint8_t>& image, int cols,
+                                            int rows, double scale, const Lattice& model,
+                                            const cropnav::hough::ProfileOptions& o) {
+  std::array<std::array<double, 2>, 513> table{};
+  for (int i = 0; i <= 512; ++i) {
+    const double a = 2.0 * M_PI * (static_cast<double>(i) / 512 - 0.5);
+    table[static_cast<std::size_t>(i)] = {std::cos(a), std::sin(a)};
+  }
+  const int span = std::max(1, o.level_hi - o.level_lo);
+  std::vector<LatticePoint> pts;
+  for (int y = 0; y < rows; y += std::max(1, o.row_step)) {
+    const double v = (y + 0.5) * scale - 0.5;
+    if (v < o.v_min_px) continue;
+    const double d = model.d_at(v) / scale;
+    if (!(d >= o.min_spacing_px)) continue;
+    const double c = (model.c_at(v) + 0.5) / scale - 0.5;
+    const int k_lo = static_cast<int>(std::ceil((0.5 * d - c) / d));
+    const int k_hi = static_cast<int>(std::floor((cols - 1 - 0.5 * d - c) / d));
+    if (k_hi < k_lo || k_hi - k_lo > 4096) continue;
+    const std::size_t n = static_cast<std::size_t>(k_hi - k_lo + 1);
+    std::vector<double> mass(n, 0.0), re(n, 0.0), im(n, 0.0);
+    const std::uint8_t* row = image.data() + static_cast<std::size_t>(y) * cols;
+    const int x0 = std::max(0, static_cast<int>(std::floor(c + (k_lo - 0.5) * d)));
+    const int x1 = std::min(cols - 1, static_cast<int>(std::ceil(c + (k_hi + 0.5) * d)));
+    int lo = o.level_lo;
+    if (o.row_mean_frac > 0.0) {
+      long sum = 0;
+      int count = 0;
+      for (int x = x0; x <= x1; x += o.col_step, ++count) sum += row[x];
+      const double mean = static_cast<double>(sum) / std::max(1, count);
+      lo += static_cast<int>(std::lround(o.row_mean_frac * std::max(0.0, mean - lo)));
+    }
+    for (int x = x0; x <= x1; x += o.col_step) {
+      const int g = std::min(static_cast<int>(row[x]) - lo, span);
+      if (g <= 0) continue;
+      const double f = (x - c) * (1.0 / d);
+      const double kf = std::floor(f + 0.5);
+      const int k = static_cast<int>(kf);
+      if (k < k_lo || k > k_hi) continue;
+      const int phase = std::clamp(static_cast<int>((f - kf + 0.5) * 512 + 0.5), 0, 512);
+      const std::size_t i = static_cast<std::size_t>(k - k_lo);
+      mass[i] += g;
+      re[i] += g * table[static_cast<std::size_t>(phase)][0];
+      im[i] += g * table[static_cast<std::size_t>(phase)][1];
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!(mass[i] > 0.0)) continue;
+      const double r = std::hypot(re[i], im[i]);
+      if (r < o.min_concentration * mass[i]) continue;
+      const double u_img =
+          c + (k_lo + static_cast<int>(i)) * d + std::atan2(im[i], re[i]) / (2.0 * M_PI) * d;
+      pts.push_back({(u_img + 0.5) * scale - 0.5, v, r / (d * span)});
+    }
+  }
+  return pts;
+}
+
+}  // namespace
+
+TEST_CASE("profile points: the fast row scan reads the reference points bit for bit",
+          "[lattice][profile]") {
+  const Lattice t = curved_truth();
+  // Rows on soil (floor 90 below level_lo 100: most pixels skipped), plus speckle.
+  std::vector<std::uint8_t> img = index_image(t, 320, 240, 90);
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> pick(0, 320 * 240 - 1), code(0, 255);
+  for (int i = 0; i < 3000; ++i) img[static_cast<std::size_t>(pick(rng))] = code(rng);
+  for (const int col_step : {1, 2, 3})
+    for (const double row_mean : {0.0, 1.0})
+      for (const int level_lo : {-5, 100, 200, 255}) {
+        cropnav::hough::ProfileOptions po;
+        po.level_lo = level_lo;
+        po.level_hi = level_lo + 40;
+        po.col_step = col_step;
+        po.row_step = 1 + col_step % 2;
+        po.row_mean_frac = row_mean;
+        Lattice m = t;
+        m.c0 += 3.3;  // windows not centred on the rows
+        std::vector<LatticePoint> fast;
+        cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, m, po, fast);
+        const std::vector<LatticePoint> slow = reference_profile(img, 320, 240, 1.0, m, po);
+        CAPTURE(col_step, row_mean, level_lo);
+        REQUIRE(fast.size() == slow.size());
+        if (level_lo == 100) CHECK(!fast.empty());  // the rows stand out of the soil
+        for (std::size_t i = 0; i < fast.size(); ++i) {
+          CHECK(fast[i].u_px == slow[i].u_px);
+          CHECK(fast[i].v_px == slow[i].v_px);
+          CHECK(fast[i].weight == slow[i].weight);
+        }
+      }
+}
