@@ -442,6 +442,7 @@ void Navigation::s_curve_steering(const Selection& sel, bool fitted, NavigationO
   GroundWindow line = window_;
   if (state_ == NavState::kExitRow) {
     entry_on_line_ = false;
+    if (!config_.s_curve_headland) return;  // reverse: straight out, the whole move after it
     // The sideways move on the way out starts just before the last plant: the robot's centre
     // passes it within a few centimetres, and the rest of the row is behind.
     if (row_end_known_ && distance_past_row_end_m() >= -config_.exit_shift_lead_m)
@@ -463,7 +464,10 @@ void Navigation::s_curve_steering(const Selection& sel, bool fitted, NavigationO
     // Before the next row is in view the row just left still is: the window is placed one
     // spacing beside it, as the camera sees it now, not where the commands say (wheels slip:
     // on low-friction patches dead reckoning put the window on the row just left).
-    if (!fitted && state_ == NavState::kEnterRow &&
+    // Not on the reverse path's geometric entry: there the S starts from the halt with the
+    // robot along the row left, and turned 40° across the rows the crops one spacing back are
+    // as likely the next row's (gap_runs seed 2: the window turned 0.45 rad onto row 4).
+    if (!fitted && state_ == NavState::kEnterRow && config_.s_curve_headland &&
         (!config_.estimate_row_spacing || spacing_frames_ >= 5))
       track_row_left(sel);
     line = window_;
@@ -606,17 +610,22 @@ double Navigation::headland_omega(const GroundWindow& line, double direction,
   // Robot from the line (+ on the line's left) and its axis against the line's direction; the
   // lateral distance predicted turn_lag_s ahead (the yaw rate ramps at the robot's yaw
   // acceleration and the body follows late: the turn back onto the line must start early).
-  const double lag_s = config_.turn_lag_s;
+  // The s_curve path's own S, or the geometric entry after the reverse path's halt.
+  const bool s_curve = config_.s_curve_headland;
+  const double lag_s = s_curve ? config_.turn_lag_s : config_.entry_turn_lag_s;
   const double psi_rad = -std::atan(line.slope);
   const double e_m = -line.offset_m / norm +
                      v_now_mps_ * lag_s * std::sin(psi_rad + 0.5 * omega_now_radps_ * lag_s);
   // Switching curve of a curvature-limited S: at distance |e| the heading from which one arc of
   // radius R ends aligned on the line satisfies 1 - cos ψ = |e|/R. Farther out the robot turns
   // at the curvature limit until it meets this heading, then rides the arc in.
-  const double radius_m = 1.0 / config_.headland_curvature_per_m;
+  const double curvature_per_m =
+      s_curve ? config_.headland_curvature_per_m : config_.entry_curvature_per_m;
+  const double radius_m = 1.0 / curvature_per_m;
   // Near the line the curve's slope is infinite: linear there, so dead-reckoning noise does not
   // flip the heading from side to side.
-  constexpr double kLinearM = 0.02, kMaxHeadingRad = 1.0;
+  constexpr double kLinearM = 0.02;
+  const double max_heading_rad = s_curve ? 1.0 : config_.entry_max_heading_rad;
   // ė = v·sin ψ: towards the line is the heading's sign against e's, flipped when reversing.
   const auto target_rad = [&](double e) {
     const auto heading_for = [radius_m](double d_m) {
@@ -624,7 +633,7 @@ double Navigation::headland_omega(const GroundWindow& line, double direction,
     };
     const double abs_e = std::abs(e);
     const double phi =
-        std::min(kMaxHeadingRad,
+        std::min(max_heading_rad,
                  abs_e < kLinearM ? heading_for(kLinearM) * abs_e / kLinearM : heading_for(abs_e));
     return -direction * (e >= 0.0 ? 1.0 : -1.0) * phi;
   };
@@ -638,9 +647,8 @@ double Navigation::headland_omega(const GroundWindow& line, double direction,
   constexpr double kDe = 1e-3;
   const double dtarget_de = (target_rad(e_m + kDe) - target_rad(e_m - kDe)) / (2.0 * kDe);
   const double omega_ff = dtarget_de * v_mps * std::sin(psi_rad);
-  const double kappa_max = config_.max_curvature_per_m > 0.0
-                               ? config_.max_curvature_per_m
-                               : 2.0 * config_.headland_curvature_per_m;
+  const double kappa_max =
+      config_.max_curvature_per_m > 0.0 ? config_.max_curvature_per_m : 2.0 * curvature_per_m;
   const double omega_max = kappa_max * speed_mps;
   return std::clamp(omega_ff + kHeadingGainPerS * (psi_target_rad - psi_rad), -omega_max,
                     omega_max);
@@ -923,7 +931,7 @@ void Navigation::leave_row(double stamp_s, const DetectionSource& detect, const 
   }
   direction_ = -direction_;
   exit_shift_started_ = false;
-  entry_on_line_ = config_.s_curve_headland;
+  entry_on_line_ = config_.s_curve_headland || config_.geometric_entry;
   blind_distance_m_ = 0.0;
   enter_frames_ = 0;
   empty_frames_ = 0;
@@ -1197,7 +1205,8 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& grab)
                                   : 0.0;
     out.omega_radps = config_.heading_gain_per_s * (std::atan(window_.slope) + target_rad);
   }
-  if (config_.s_curve_headland && dead_reckoning_) s_curve_steering(sel, fitted, out);
+  if ((config_.s_curve_headland || config_.geometric_entry) && dead_reckoning_)
+    s_curve_steering(sel, fitted, out);
   // The controller's filters (the ibvs row-feature filter) are for the fitted row while
   // following: servoing onto the dead-reckoned window or a row just found, smoothing lagged
   // (it predicts with the command before the limiter, which clamps there), so outside

@@ -522,9 +522,13 @@ TEST_CASE("navigation: the s_curve headland finishes the sideways move before th
   // paper's path, curvature-limited) was unfinished when the robot reached the next row: it
   // followed its first decimetres off-centre and missed crops. The s_curve path makes half of
   // the move on the way out, so the same halt enters every row on its line.
+  // `reverse` with the controller after the reversal (the paper's path; the geometric entry,
+  // default since issue 12, is its own test below).
   auto run = [](const std::string& path) {
     return kinematic_run(4, 4.0, 0.5, [&](KinematicWorldEdit& e) {
       e.scenario.navigation.set("headland_path", path);
+      e.scenario.navigation.set("entry_steering", std::string("controller"));
+      e.scenario.navigation.set("max_curvature_per_m", 1.5);
       e.scenario.navigation.set("exit_overshoot_m", 0.9);
     });
   };
@@ -541,6 +545,51 @@ TEST_CASE("navigation: the s_curve headland finishes the sideways move before th
   CHECK(m.mean_dist_cm < 1.0);
   CHECK(m.maneuvers_m.size() == 3);
   CHECK(m.maneuver_space_m < 0.8);
+}
+
+TEST_CASE("navigation: the geometric entry after the reversal bounds the S's heading",
+          "[navigation][speed]") {
+  // Issue 12: with the paper's path (straight out, the whole 0.5 m sideways move after the
+  // reversal) and a short halt the S needs a tighter curvature than 1.5/m. The controller
+  // servoing on the shifted window is no S: allowed 2.5/m it turned the robot far across the
+  // rows (57° on the small field, seed 1), and a fit of the next row's crops seen at that
+  // angle took the window along. Steered geometrically (two arcs with a straight stretch at
+  // the bounded heading between them) the same halt enters every row on its line.
+  auto run = [](const std::string& entry) {
+    return kinematic_run(4, 4.0, 0.5, [&](KinematicWorldEdit& e) {
+      e.scenario.navigation.set("entry_steering", entry);
+      e.scenario.navigation.set("exit_overshoot_m", 1.0);
+      e.scenario.navigation.set("max_curvature_per_m", 2.5);
+      e.scenario.navigation.set("entry_curvature_per_m", 2.0);
+      e.scenario.navigation.set("entry_max_heading_deg", 40.0);
+      e.scenario.navigation.set("entry_turn_lag_s", 0.4);
+    });
+  };
+  // Largest heading against the rows (along ±x) outside follow_row.
+  auto max_heading_deg = [](const RunResult& r) {
+    double worst = 0.0;
+    for (const TrajectorySample& s : r.record.samples)
+      if (s.state != NavState::kFollowRow)
+        worst = std::max(worst, std::asin(std::abs(std::sin(s.yaw_rad))) * 180.0 / M_PI);
+    return worst;
+  };
+  const RunResult controller = run("controller");
+  const RunResult geometric = run("geometric");
+  INFO("controller: " << max_heading_deg(controller) << " deg\n"
+                      << event_log(controller) << "\ngeometric: " << max_heading_deg(geometric)
+                      << " deg\n"
+                      << event_log(geometric));
+  // On this exact kinematic field the controller turns to 44° (57° in the simulator), the S
+  // stays within its 40° bound.
+  CHECK(max_heading_deg(controller) > 42.0);
+  CHECK(max_heading_deg(geometric) < 41.0);
+  const RunMetrics& m = geometric.metrics;
+  CHECK(m.completed);
+  CHECK(m.rows_visited == 4);
+  for (const auto& row : m.rows) CHECK(row.missed == 0);
+  CHECK(m.mean_dist_cm < 1.0);
+  CHECK(m.maneuvers_m.size() == 3);
+  CHECK(m.maneuver_space_m < 1.0);
 }
 
 namespace {
