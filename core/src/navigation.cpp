@@ -464,9 +464,10 @@ void Navigation::s_curve_steering(const Selection& sel, bool fitted, NavigationO
     // Before the next row is in view the row just left still is: the window is placed one
     // spacing beside it, as the camera sees it now, not where the commands say (wheels slip:
     // on low-friction patches dead reckoning put the window on the row just left).
-    // Not on the reverse path's geometric entry: there the S starts from the halt with the
-    // robot along the row left, and turned 40° across the rows the crops one spacing back are
-    // as likely the next row's (gap_runs seed 2: the window turned 0.45 rad onto row 4).
+    // Not on the reverse path's geometric entry: turned 40° across the rows the crops one
+    // spacing back are as likely the next row's (gap_runs seed 2: the window turned 0.45 rad
+    // onto row 4; keeping it only while the robot is within 0.2 rad of the rows did not help
+    // with slip either: faults_low_friction 2/3 all the same).
     if (!fitted && state_ == NavState::kEnterRow && config_.s_curve_headland &&
         (!config_.estimate_row_spacing || spacing_frames_ >= 5))
       track_row_left(sel);

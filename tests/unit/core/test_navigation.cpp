@@ -522,13 +522,9 @@ TEST_CASE("navigation: the s_curve headland finishes the sideways move before th
   // paper's path, curvature-limited) was unfinished when the robot reached the next row: it
   // followed its first decimetres off-centre and missed crops. The s_curve path makes half of
   // the move on the way out, so the same halt enters every row on its line.
-  // `reverse` with the controller after the reversal (the paper's path; the geometric entry,
-  // default since issue 12, is its own test below).
   auto run = [](const std::string& path) {
     return kinematic_run(4, 4.0, 0.5, [&](KinematicWorldEdit& e) {
       e.scenario.navigation.set("headland_path", path);
-      e.scenario.navigation.set("entry_steering", std::string("controller"));
-      e.scenario.navigation.set("max_curvature_per_m", 1.5);
       e.scenario.navigation.set("exit_overshoot_m", 0.9);
     });
   };
@@ -831,6 +827,40 @@ TEST_CASE(
   // The robot slipped 8 cm towards the next row: the back camera sees the row left at -0.08.
   step({}, {-0.08}, -0.5);
   CHECK(nav.window().offset_m == Approx(0.42).margin(0.01));
+  CHECK(nav.window().slope == Approx(0.0).margin(0.01));
+}
+
+TEST_CASE("navigation: the reverse path's geometric entry keeps the dead-reckoned window",
+          "[navigation][speed]") {
+  // The s_curve's placement beside the row left is not used there: turned 40-46° across the
+  // rows, the crops one spacing back from the window were the next rows' (gap_runs.yaml seed 2,
+  // Husky, whose row 3 starts with a gap): the window turned 0.45 rad, the robot crossed row 3
+  // and followed row 4 as row 3 (2 of 4 rows). The same scripted exit as the s_curve test above.
+  const CameraSetup front = camera(false), back = camera(true);
+  NavigationConfig config = test_config();
+  REQUIRE_FALSE(config.s_curve_headland);
+  config.geometric_entry = true;
+  config.exit_overshoot_m = 1.0;
+  config.max_curvature_per_m = 2.5;
+  config.headland_max_m = 50.0;
+  Navigation nav(config, front, back);
+  const double dt = 0.05;
+  int tick = 0;
+  auto step = [&](std::vector<double> f, std::vector<double> b, double v_mps) {
+    nav.update(tick++ * dt, [&](CameraId id, Detections& out) {
+      out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b);
+      return true;
+    });
+    nav.on_command(VelocityCommand{v_mps, 0.0}, dt);
+  };
+  for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);
+  for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);
+  REQUIRE(nav.state() == NavState::kExitRow);
+  for (int i = 0; i < 100 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
+  REQUIRE(nav.state() == NavState::kEnterRow);
+  CHECK(nav.window().offset_m == Approx(0.5).margin(0.01));
+  step({}, {-0.08}, -0.5);  // crops one spacing back: not taken for the row left
+  CHECK(nav.window().offset_m == Approx(0.5).margin(0.01));
   CHECK(nav.window().slope == Approx(0.0).margin(0.01));
 }
 
