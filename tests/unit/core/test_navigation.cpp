@@ -543,6 +543,51 @@ TEST_CASE("navigation: the s_curve headland finishes the sideways move before th
   CHECK(m.maneuver_space_m < 0.8);
 }
 
+TEST_CASE("navigation: the geometric entry after the reversal bounds the S's heading",
+          "[navigation][speed]") {
+  // Issue 12: with the paper's path (straight out, the whole 0.5 m sideways move after the
+  // reversal) and a short halt the S needs a tighter curvature than 1.5/m. The controller
+  // servoing on the shifted window is no S: allowed 2.5/m it turned the robot far across the
+  // rows (57° on the small field, seed 1), and a fit of the next row's crops seen at that
+  // angle took the window along. Steered geometrically (two arcs with a straight stretch at
+  // the bounded heading between them) the same halt enters every row on its line.
+  auto run = [](const std::string& entry) {
+    return kinematic_run(4, 4.0, 0.5, [&](KinematicWorldEdit& e) {
+      e.scenario.navigation.set("entry_steering", entry);
+      e.scenario.navigation.set("exit_overshoot_m", 1.0);
+      e.scenario.navigation.set("max_curvature_per_m", 2.5);
+      e.scenario.navigation.set("entry_curvature_per_m", 2.0);
+      e.scenario.navigation.set("entry_max_heading_deg", 40.0);
+      e.scenario.navigation.set("entry_turn_lag_s", 0.4);
+    });
+  };
+  // Largest heading against the rows (along ±x) outside follow_row.
+  auto max_heading_deg = [](const RunResult& r) {
+    double worst = 0.0;
+    for (const TrajectorySample& s : r.record.samples)
+      if (s.state != NavState::kFollowRow)
+        worst = std::max(worst, std::asin(std::abs(std::sin(s.yaw_rad))) * 180.0 / M_PI);
+    return worst;
+  };
+  const RunResult controller = run("controller");
+  const RunResult geometric = run("geometric");
+  INFO("controller: " << max_heading_deg(controller) << " deg\n"
+                      << event_log(controller) << "\ngeometric: " << max_heading_deg(geometric)
+                      << " deg\n"
+                      << event_log(geometric));
+  // On this exact kinematic field the controller turns to 44° (57° in the simulator), the S
+  // stays within its 40° bound.
+  CHECK(max_heading_deg(controller) > 42.0);
+  CHECK(max_heading_deg(geometric) < 41.0);
+  const RunMetrics& m = geometric.metrics;
+  CHECK(m.completed);
+  CHECK(m.rows_visited == 4);
+  for (const auto& row : m.rows) CHECK(row.missed == 0);
+  CHECK(m.mean_dist_cm < 1.0);
+  CHECK(m.maneuvers_m.size() == 3);
+  CHECK(m.maneuver_space_m < 1.0);
+}
+
 namespace {
 
 /// Blobs at ground points (x_R along the view, y_R) of camera `cam`, each with the pixel area of
@@ -782,6 +827,40 @@ TEST_CASE(
   // The robot slipped 8 cm towards the next row: the back camera sees the row left at -0.08.
   step({}, {-0.08}, -0.5);
   CHECK(nav.window().offset_m == Approx(0.42).margin(0.01));
+  CHECK(nav.window().slope == Approx(0.0).margin(0.01));
+}
+
+TEST_CASE("navigation: the reverse path's geometric entry keeps the dead-reckoned window",
+          "[navigation][speed]") {
+  // The s_curve's placement beside the row left is not used there: turned 40-46° across the
+  // rows, the crops one spacing back from the window were the next rows' (gap_runs.yaml seed 2,
+  // Husky, whose row 3 starts with a gap): the window turned 0.45 rad, the robot crossed row 3
+  // and followed row 4 as row 3 (2 of 4 rows). The same scripted exit as the s_curve test above.
+  const CameraSetup front = camera(false), back = camera(true);
+  NavigationConfig config = test_config();
+  REQUIRE_FALSE(config.s_curve_headland);
+  config.geometric_entry = true;
+  config.exit_overshoot_m = 1.0;
+  config.max_curvature_per_m = 2.5;
+  config.headland_max_m = 50.0;
+  Navigation nav(config, front, back);
+  const double dt = 0.05;
+  int tick = 0;
+  auto step = [&](std::vector<double> f, std::vector<double> b, double v_mps) {
+    nav.update(tick++ * dt, [&](CameraId id, Detections& out) {
+      out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b);
+      return true;
+    });
+    nav.on_command(VelocityCommand{v_mps, 0.0}, dt);
+  };
+  for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);
+  for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);
+  REQUIRE(nav.state() == NavState::kExitRow);
+  for (int i = 0; i < 100 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
+  REQUIRE(nav.state() == NavState::kEnterRow);
+  CHECK(nav.window().offset_m == Approx(0.5).margin(0.01));
+  step({}, {-0.08}, -0.5);  // crops one spacing back: not taken for the row left
+  CHECK(nav.window().offset_m == Approx(0.5).margin(0.01));
   CHECK(nav.window().slope == Approx(0.0).margin(0.01));
 }
 
