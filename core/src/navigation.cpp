@@ -426,6 +426,7 @@ void Navigation::on_command(const VelocityCommand& command, double dt_s, double 
   double ax, ay, bx, by;
   for (GapCrop& g : gap_crops_) moved(g.x_m, g.y_m, g.x_m, g.y_m);
   for (GapCrop& g : row_track_) moved(g.x_m, g.y_m, g.x_m, g.y_m);
+  if (gap_bridged_) moved(gap_start_x_m_, gap_start_y_m_, gap_start_x_m_, gap_start_y_m_);
   if (row_end_known_) {
     moved(row_end_x_m_, window_.offset_m + window_.slope * row_end_x_m_, ax, ay);
     row_end_x_m_ = ax;
@@ -849,6 +850,9 @@ bool Navigation::extend_row_past_gap(CameraId camera, const Selection& sel) {
     if (!farthest || direction_ * g.x_m > direction_ * farthest->x_m) farthest = &g;
   }
   if (!farthest) return false;
+  gap_bridged_ = true;
+  gap_start_x_m_ = row_end_x_m_;
+  gap_start_y_m_ = row.y_at(row_end_x_m_);
   row_end_x_m_ = farthest->x_m;
   // The window back on the row through that plant: fitted in exit_row on the last plants at
   // the far edge of the other camera's view, it was off where the row goes on.
@@ -923,6 +927,7 @@ void Navigation::leave_row(double stamp_s, const DetectionSource& detect, const 
   }
   direction_ = -direction_;
   exit_shift_started_ = false;
+  search_near_window_ = false;
   entry_on_line_ = config_.s_curve_headland;
   blind_distance_m_ = 0.0;
   enter_frames_ = 0;
@@ -987,9 +992,24 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& grab)
         window_.offset_m += config_.next_row_side * side_m;
         sel = select(camera_, primary);
       }
+      // Re-entering a row lost just past its start (a gap there): the window, dead-reckoned
+      // from the few plants before the gap, drifts off a bending row (gap_runs.yaml, s_shape,
+      // seed 0, Husky: 0.12 m beside the row after a 1 m gap, and the search ran out with the
+      // row in view). A row of plants near it moves the window onto it.
+      const int needed = std::max(2, config_.min_crops_for_fit);
+      if (search_near_window_ && config_.row_min_area_m2 > 0.0 &&
+          static_cast<int>(sel.inside.size()) < needed) {
+        const GroundWindow before = window_;
+        if (!find_row_near_window(camera_, sel)) {
+          near_window_frames_ = 0;
+        } else if (++near_window_frames_ < std::max(1, config_.frames_to_enter)) {
+          window_ = before;
+        } else {
+          sel = select(camera_, primary);
+        }
+      }
       // A row starts only with enough crops for a line fit, several frames running.
-      const bool enough =
-          static_cast<int>(sel.inside.size()) >= std::max(2, config_.min_crops_for_fit);
+      const bool enough = static_cast<int>(sel.inside.size()) >= needed;
       enter_frames_ = enough ? enter_frames_ + 1 : 0;
       // Without commands (no dead reckoning) the blind travel is the speed's.
       if (!crops && !dead_reckoning_) blind_distance_m_ += speed_mps(sel) * dt_s;
@@ -1000,6 +1020,8 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& grab)
         transition(stamp_s, NavState::kFollowRow, what.str());
         follow_distance_m_ = 0.0;
         row_end_known_ = false;
+        gap_bridged_ = false;
+        search_near_window_ = false;
         row_track_.clear();
         exit_shift_started_ = false;
         distance_without_row_m_ = 0.0;
@@ -1118,9 +1140,12 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& grab)
         int plants = 0;
         for (const GapCrop& g : row_track_)
           plants += g.frames >= std::max(1, config_.frames_to_enter) ? 1 : 0;
-        if (config_.max_gap_m > 0.0 && plants >= kGapSearchMinCrops)
+        if (config_.max_gap_m > 0.0 && plants >= kGapSearchMinCrops) {
           blind_distance_m_ = std::min(
               blind_distance_m_, config_.enter_max_distance_m - config_.max_gap_m - kGapSearchOnM);
+          search_near_window_ = true;
+          near_window_frames_ = 0;
+        }
         enter_frames_ = 0;
         empty_frames_ = 0;
         out.reset_controller = true;
@@ -1178,7 +1203,21 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& grab)
   if (state_ == NavState::kDone) return out;
   out.v_ref_mps = direction_ * speed_mps(sel);
   out.plants_seen = sel.plants;
-  const bool fitted = fit_and_track(camera_, sel, out);
+  // Past a bridged gap the camera behind still sees the plants before it, 1-2 m back at the
+  // far edge of its view: their fit turned the window 0.1-0.2 rad off a bending row, and the
+  // robot drove that line blind through the gap and the overshoot, 0.3 m off the row at the
+  // halt (gap_runs.yaml, s_shape, seed 0, Husky: 1 of 4 rows). The window the bridge laid
+  // through the plant after the gap, along the remembered row, is kept; only crops past the
+  // gap's start move it.
+  Selection past_gap;
+  if (state_ == NavState::kExitRow && gap_bridged_) {
+    past_gap = sel;
+    std::erase_if(past_gap.inside, [&](const GroundCrop& c) {
+      return direction_ * (c.x_m - gap_start_x_m_) < kGapMinPastM;
+    });
+  }
+  const bool fitted =
+      fit_and_track(camera_, state_ == NavState::kExitRow && gap_bridged_ ? past_gap : sel, out);
   if (!fitted && state_ == NavState::kEnterRow && config_.steer_blind_to_window &&
       rows_followed_ > 0)
     window_feature(camera_, out);

@@ -102,10 +102,11 @@ struct NavigationConfig {
   double row_max_slope_step = 0.05;
   // The longest gap in a row (runs of missing plants) the row-end decision bridges: in exit_row
   // a plant-sized blob on the row's line at most this far past its last plant, seen by the
-  // camera we left, means the row goes on (gap_runs.yaml: gaps up to 1 m). Opt-in (1.0 for
-  // fields with gaps): on straight rows with gaps it removes the early shifts, but on the
-  // s_shape field's bends the longer way out drove the robot off the row (core/NAVIGATION.md).
-  double max_gap_m = 0.0;
+  // camera we left, means the row goes on (gap_runs.yaml: gaps up to 1 m); a row lost just past
+  // its start is searched on for this + 0.5 m, also beside the window. On by default: on
+  // straight rows with gaps it removes the early shifts; on the s_shape field's bends it holds
+  // the window past a bridged gap and finds the next row beside it (core/NAVIGATION.md). 0: off.
+  double max_gap_m = 1.0;
   // The same bounds per metre driven since the window's last fit (the smaller bound holds): a
   // row's direction and place in R change with the distance travelled along it (the S field
   // bends ≤ 0.14/m), not with the frame rate, and a weed patch beside the row must not turn
@@ -408,6 +409,14 @@ class Navigation {
   // per plant), the last metres of it: the row past its end is fitted on them.
   std::vector<GapCrop> row_track_;
   double row_end_x_m_ = 0.0;  // x_R of the row's last plant (dead reckoning)
+  // The row's last plant before the gap extend_row_past_gap() bridged last (dead reckoning):
+  // in exit_row the crops up to it, a gap behind the row end, no longer place the window.
+  bool gap_bridged_ = false;
+  // enter_row again after a row lost within kMinRowFollowM of its start past a gap: the row is
+  // looked for near the window too (find_row_near_window), on frames_to_enter frames running.
+  bool search_near_window_ = false;
+  int near_window_frames_ = 0;
+  double gap_start_x_m_ = 0.0, gap_start_y_m_ = 0.0;
   bool row_end_known_ = false;
   double speed_now_mps_ = 0.0;       // |v| of the last command
   double v_now_mps_ = 0.0;           // signed v of the last command
