@@ -1076,3 +1076,41 @@ TEST_CASE("navigation: one plant between two ~1 m gaps does not end the row",
   check_gap_bridged(gap_run(5.0, removed, 1.2));
   check_gap_not_bridged(gap_run(5.0, removed, 0.0));
 }
+
+TEST_CASE("navigation: a row lost past a gap at its start is found beside the window",
+          "[navigation][row_end][gap]") {
+  // gap_runs.yaml (s_shape, seed 0, Husky): a row began with a few plants and a ~1 m gap. It
+  // was lost within 1.5 m of its start (the camera behind saw one plant) and entered again, but
+  // the window, dead-reckoned straight from those few plants, lay 0.12 m beside the bending
+  // row after the gap, and the search ran out with the row in view (1 of 4 rows). Here row 1
+  // (driven backward from x 5 m) starts with three plants, then a 1 m gap, and goes on 0.15 m
+  // to the side (where the bend took it; row 2 with it, one spacing beyond).
+  const auto field = [](double max_gap_m) {
+    return kinematic_run(3, 5.0, 0.5, [max_gap_m](KinematicWorldEdit& e) {
+      auto& plants = e.world.truth.plants;
+      plants.erase(std::remove_if(plants.begin(), plants.end(),
+                                  [](const GroundTruthPlant& p) {
+                                    return p.row == 1 && p.x_m > 3.6 && p.x_m < 4.65;
+                                  }),
+                   plants.end());
+      for (GroundTruthPlant& p : plants) {
+        p.radius_m = 0.04;
+        if ((p.row == 1 && p.x_m < 3.6) || p.row == 2) p.y_m += 0.15;
+      }
+      e.scenario.navigation.set("max_gap_m", max_gap_m);
+    });
+  };
+  const RunResult result = field(1.0);
+  const std::string log = event_log(result);
+  INFO(log);
+  CHECK(log.find("entering again") != std::string::npos);  // the case: lost past its start
+  CHECK(result.stop.code == StopCode::kFieldDone);
+  REQUIRE(result.metrics.rows.size() == 3);
+  CHECK(result.metrics.rows[1].missed <= 3);
+  CHECK(result.metrics.rows_visited == 3);
+  // Without gap bridging (max_gap_m 0) the search gives up on the row.
+  const RunResult off = field(0.0);
+  INFO(event_log(off));
+  REQUIRE(off.metrics.rows.size() == 3);
+  CHECK(off.metrics.rows[1].missed > 3);
+}
