@@ -51,9 +51,10 @@ double shadowed_canopy_threshold(const cv::Mat& frame, const cv::Mat& exg8, doub
 void split_wide_piece(const cv::Mat& mask, int x0, int x1, int y0, int y1, double max_width_px,
                       double min_area_px, double scale, double cover_frac,
                       const CanopyParams& params, std::vector<PlantDetection>& centres) {
-  // Only in a closed-canopy frame: elsewhere (sparse plants, real photographs whose rows merge
-  // near the horizon) a wide piece is merged rows, dropped as before.
-  if (mask.empty() || cover_frac < params.min_cover_frac) return;
+  // In a closed-canopy frame; elsewhere (sparse plants, real photographs whose rows merge near
+  // the horizon) a wide piece is merged rows, dropped as before, unless it is solid (below).
+  const bool canopy_frame = cover_frac >= params.min_cover_frac;
+  if (mask.empty() || (!canopy_frame && params.solid_min_fill <= 0.0)) return;
   x0 = std::max(x0, 0);
   y0 = std::max(y0, 0);
   x1 = std::min(x1, mask.cols - 1);
@@ -70,6 +71,14 @@ void split_wide_piece(const cv::Mat& mask, int x0, int x1, int y0, int y1, doubl
         ++cover[static_cast<std::size_t>(i)];
         row_sum[static_cast<std::size_t>(i)] += y;
       }
+  }
+  if (!canopy_frame) {
+    // Elsewhere only a solid piece: one row of large plants (growth stage 0.8 seen from the
+    // headland: 0.47 of the frame wide, the rows still apart). Merged rows near the horizon
+    // and nets of weeds (CRBD 062) leave soil inside their box.
+    long filled = 0;
+    for (const int n : cover) filled += n;
+    if (filled < params.solid_min_fill * width * height) return;
   }
   // Box-smoothed over about half the band height: single leaf gaps are not row gaps.
   const int half = std::max(1, height / 4);

@@ -11,6 +11,10 @@ namespace {
 VegetationParams exg_defaults() {
   VegetationParams d;
   d.open_px = 2;
+  // One row of large plants near the camera, wider than max_blob_width_frac, gives centres
+  // (closed_canopy.yaml at stage 0.8); chosen on CRBD dev (0.8 keeps 56/60, 0.7 and below
+  // lose 062: a net of weeds) and one rendered start view, not on the runs.
+  d.canopy.solid_min_fill = 0.8;
   return d;
 }
 

@@ -17,7 +17,8 @@ namespace {
 
 VegetationParams exg_params() {
   VegetationParams p;
-  p.open_px = 2;  // the exg plugin's default
+  p.open_px = 2;  // the exg plugin's defaults
+  p.canopy.solid_min_fill = 0.8;
   return p;
 }
 
@@ -25,6 +26,7 @@ VegetationParams canopy_off() {
   VegetationParams p = exg_params();
   p.canopy.shadow_min_frac = 0.0;
   p.canopy.valley_frac = 0.0;
+  p.canopy.solid_min_fill = 0.0;
   return p;
 }
 
@@ -128,4 +130,55 @@ TEST_CASE("closed canopy handling leaves a sparse field's plants unchanged", "[e
     CHECK(on[i].v_px == off[i].v_px);
     CHECK(on[i].area_px == off[i].area_px);
   }
+}
+
+namespace {
+
+// Growth stage 0.8 seen from the headland (closed_canopy.yaml at 0.8, seed 1, the Husky's
+// start view): the row under the camera is one solid piece 0.47 of the frame wide in the lower
+// half, the rows still apart and the frame mostly soil (cover < canopy_min_cover_frac). Here:
+// a solid strip 144 px wide (centre 171.5) over the lower half of a 320x240 frame, two thin
+// rows at the sides; or, with `net`, the same area as a net of 2 px lines every 10 px (weeds
+// joining rows near the camera, CRBD 062).
+cv::Mat large_row_frame(bool net) {
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(60, 80, 106));
+  const cv::Scalar leaf(30, 140, 50);
+  for (int c : {30, 300}) cv::rectangle(img, {c - 10, 0}, {c + 9, 239}, leaf, -1);
+  if (!net) {
+    cv::rectangle(img, {100, 120}, {243, 239}, leaf, -1);
+  } else {
+    for (int x = 100; x < 244; x += 10) cv::rectangle(img, {x, 120}, {x + 1, 239}, leaf, -1);
+    for (int y = 120; y < 240; y += 10) cv::rectangle(img, {100, y}, {243, y + 1}, leaf, -1);
+  }
+  return img;
+}
+
+int centres_between(const std::vector<PlantDetection>& plants, double u0, double u1) {
+  int n = 0;
+  for (const PlantDetection& p : plants)
+    if (p.u_px >= u0 && p.u_px <= u1) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("large plants: a solid row wider than max_blob_width_frac gives centres",
+          "[exg][canopy]") {
+  const cv::Mat frame = large_row_frame(false);
+  VegetationParams off = exg_params();
+  off.canopy.solid_min_fill = 0.0;
+  // Before: every band piece of the row (144 px > 0.3 x 320) dropped, the row invisible.
+  CHECK(centres_between(plants_of(frame, off), 60.0, 280.0) == 0);
+  // After: one centre per band on the row's centre line (7 bands of 16 px in 120..239).
+  const auto plants = plants_of(frame, exg_params());
+  CHECK(centres_between(plants, 168.0, 175.0) >= 7);
+  CHECK(centres_between(plants, 60.0, 280.0) == centres_between(plants, 168.0, 175.0));
+  // The thin rows are unchanged.
+  CHECK(centres_between(plants, 0.0, 60.0) == centres_between(plants_of(frame, off), 0.0, 60.0));
+}
+
+TEST_CASE("large plants: a net of thin lines as wide is still dropped", "[exg][canopy]") {
+  const auto plants = plants_of(large_row_frame(true), exg_params());
+  CHECK(centres_between(plants, 60.0, 280.0) == 0);
+  CHECK(centres_between(plants, 0.0, 60.0) > 0);
 }

@@ -35,6 +35,12 @@ struct CanopyParams {
   double min_cover_frac = 0.5;
   double valley_frac = 0.5;
   double part_width_frac = 0.6;
+  // Outside closed-canopy frames, a wide piece whose mask fills at least solid_min_fill of its
+  // bounding box is one row of large plants (stage 0.8 seen from the headland), not rows
+  // merging towards the horizon nor a net of weeds (CRBD): it is split the same way. 0 = off
+  // (wide pieces are only split in closed-canopy frames): the default here, the exg plugin sets
+  // 0.8 (hough's lattice lost CRBD dev 015 with it).
+  double solid_min_fill = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -52,6 +58,9 @@ struct CanopyParams {
             "fraction of its peak; 0 = not cut");
     v.field("canopy_part_width_frac", part_width_frac, Unit{""}, Range{0.01, 1.0},
             "merged rows: widest part that still gives a centre (fraction of the frame width)");
+    v.field("canopy_solid_min_fill", solid_min_fill, Unit{""}, Range{0.0, 1.0},
+            "large rows: outside closed-canopy frames, a wide piece filling at least this "
+            "fraction of its bounding box is split too; 0 = off");
   }
 };
 
@@ -64,8 +73,9 @@ double shadowed_canopy_threshold(const cv::Mat& frame, const cv::Mat& exg8, doub
 
 /// Plant centres of the (processed-resolution) mask inside [x0, x1] x [y0, y1] (inclusive),
 /// one per part between coverage valleys, when `cover_frac` (mask pixels / frame pixels) marks
-/// a closed-canopy frame; parts wider than part_width_frac of the frame (or max_width_px, if
-/// larger) or smaller than min_area_px give none. Appends to `centres` in frame pixels
+/// a closed-canopy frame or the piece is solid (`solid_min_fill`); parts wider than part_width_frac
+/// of the frame (or max_width_px, if larger) or smaller than min_area_px give none. Appends to
+/// `centres` in frame pixels
 /// (`scale` frame pixels per processed pixel).
 void split_wide_piece(const cv::Mat& mask, int x0, int x1, int y0, int y1, double max_width_px,
                       double min_area_px, double scale, double cover_frac,
