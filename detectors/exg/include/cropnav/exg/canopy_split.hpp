@@ -11,6 +11,8 @@
 //    max_blob_width_frac of the frame (a row of large plants under the camera, or rows joined
 //    by their leaves) is cut at the valleys of its column coverage (mask pixels per column):
 //    one centre per part up to part_width_frac of the frame width.
+// 3. Large rows. Outside such frames a wide piece that is solid (solid_min_fill of its box) is
+//    one row of large plants near the camera (stage 0.8 from the headland): cut the same way.
 #pragma once
 
 #include <opencv2/core.hpp>
