@@ -11,6 +11,8 @@
 //    max_blob_width_frac of the frame (a row of large plants under the camera, or rows joined
 //    by their leaves) is cut at the valleys of its column coverage (mask pixels per column):
 //    one centre per part up to part_width_frac of the frame width.
+// 3. Large rows. Outside such frames a wide piece that is solid (solid_min_fill of its box) is
+//    one row of large plants near the camera (stage 0.8 from the headland): cut the same way.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -35,6 +37,12 @@ struct CanopyParams {
   double min_cover_frac = 0.5;
   double valley_frac = 0.5;
   double part_width_frac = 0.6;
+  // Outside closed-canopy frames, a wide piece whose mask fills at least solid_min_fill of its
+  // bounding box is one row of large plants (stage 0.8 seen from the headland), not rows
+  // merging towards the horizon nor a net of weeds (CRBD): it is split the same way. 0 = off
+  // (wide pieces are only split in closed-canopy frames): the default here, the exg plugin sets
+  // 0.8 (hough's lattice lost CRBD dev 015 with it).
+  double solid_min_fill = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -52,6 +60,9 @@ struct CanopyParams {
             "fraction of its peak; 0 = not cut");
     v.field("canopy_part_width_frac", part_width_frac, Unit{""}, Range{0.01, 1.0},
             "merged rows: widest part that still gives a centre (fraction of the frame width)");
+    v.field("canopy_solid_min_fill", solid_min_fill, Unit{""}, Range{0.0, 1.0},
+            "large rows: outside closed-canopy frames, a wide piece filling at least this "
+            "fraction of its bounding box is split too; 0 = off");
   }
 };
 
@@ -64,8 +75,9 @@ double shadowed_canopy_threshold(const cv::Mat& frame, const cv::Mat& exg8, doub
 
 /// Plant centres of the (processed-resolution) mask inside [x0, x1] x [y0, y1] (inclusive),
 /// one per part between coverage valleys, when `cover_frac` (mask pixels / frame pixels) marks
-/// a closed-canopy frame; parts wider than part_width_frac of the frame (or max_width_px, if
-/// larger) or smaller than min_area_px give none. Appends to `centres` in frame pixels
+/// a closed-canopy frame or the piece is solid (`solid_min_fill`); parts wider than part_width_frac
+/// of the frame (or max_width_px, if larger) or smaller than min_area_px give none. Appends to
+/// `centres` in frame pixels
 /// (`scale` frame pixels per processed pixel).
 void split_wide_piece(const cv::Mat& mask, int x0, int x1, int y0, int y1, double max_width_px,
                       double min_area_px, double scale, double cover_frac,
