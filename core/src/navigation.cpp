@@ -230,6 +230,18 @@ double Navigation::ground_area_m2(const CameraSetup& setup, const GroundCrop& cr
   return std::max(1e-9, crop.area_px) / (px_per_m * px_per_m);
 }
 
+bool Navigation::window_line_holds_row(CameraId camera, const Selection& sel) const {
+  const CameraSetup& setup = assumed_camera(camera);
+  int crops = 0;
+  double area_m2 = 0.0;
+  for (const GroundCrop& c : sel.inside) {
+    if (std::abs(window_.lateral_of(c.x_m, c.y_m)) > config_.fit_inlier_m) continue;
+    ++crops;
+    area_m2 += ground_area_m2(setup, c);
+  }
+  return crops >= std::max(2, config_.min_crops_for_fit) && area_m2 >= config_.row_min_area_m2;
+}
+
 void Navigation::require_row_area(CameraId camera, Selection& sel) const {
   if (config_.row_min_area_m2 <= 0.0 || sel.inside.empty()) return;
   // Crops on one line with the area of a couple of plants; scattered weeds (a few per 5 cm
@@ -296,7 +308,23 @@ bool Navigation::fit_and_track(CameraId camera, const Selection& sel, Navigation
   // yaw, not the distance, is what the dead-reckoned window gets wrong), and a row entered at
   // an angle leaves the window turned against it for a while (weeds_uniform, self-built robot,
   // S field, seed 2: bounded from 0.5 m on, it kept a diagonal through the weeds and lost row 4).
-  const bool on_row = state_ == NavState::kFollowRow && follow_distance_m_ >= kSettleM;
+  // And only while the window's own line still holds the row (window_line_holds_row): the
+  // bounds keep a persistent wrong fit (a weed patch beside the row) from taking the window
+  // off a row that is still where dead reckoning put it. Wheel slip on a low-friction patch
+  // turned the robot by 0.15 rad without a command, so the row left the dead-reckoned line
+  // (no crop within fit_inlier_m of it for 1.5 s) and the fits, bounded to 0.1 m/m, were
+  // clamped for 2 s: the row was left 0.1 m off and the next row found 1.5 s late (tiny
+  // field, faults_low_friction.yaml: 2 of 3 rows). Then the per-frame bounds alone hold.
+  const bool per_metre_on =
+      (config_.row_max_turn_per_m > 0.0 || config_.row_max_shift_per_m > 0.0) && bounded;
+  // The fit must be a row in its own right to be let go (three crops spread along the view: it
+  // has a slope): at a row's end the last crops leave the view, the window line holds none,
+  // and the fit through the two blobs left (weeds) moved the window 4 cm in two frames
+  // (weeds_uniform, Husky, seed 2: the next row was missed).
+  const bool fit_is_row = x_hi - x_lo >= kMinSlopeSpanM && fit.inlier_count >= 3;
+  const bool on_row = per_metre_on && state_ == NavState::kFollowRow &&
+                      follow_distance_m_ >= kSettleM &&
+                      (!fit_is_row || window_line_holds_row(camera, sel));
   auto per_metre = [&](double per_frame, double per_m) {
     return per_m > 0.0 && on_row ? std::min(per_frame, per_m * travel_m) : per_frame;
   };

@@ -642,20 +642,29 @@ TEST_CASE("navigation: a fit turns a followed row's window by at most row_max_tu
           "[navigation][weeds]") {
   const CameraSetup front = camera(false), back = camera(true);
   // The window after one frame in which the "row" (a line through a patch) turns by
-  // `slope_jump` and moves `lateral_jump_m` aside, `into_row_m` into a followed row.
+  // `slope_jump` and moves `lateral_jump_m` aside, `into_row_m` into a followed row. With
+  // `patch` the row's crops stay where they were and the jumped line is heavier blobs beside
+  // them (the fit takes it); without, all of the row's crops jump.
   auto window_after = [&](double turn_per_m, double shift_per_m, double frame_s, double slope_jump,
-                          double lateral_jump_m, double into_row_m = 2.0) {
+                          double lateral_jump_m, double into_row_m = 2.0, bool patch = false) {
     NavigationConfig config = test_config();
     config.row_max_turn_per_m = turn_per_m;
     config.row_max_shift_per_m = shift_per_m;
     Navigation nav(config, front, back);
     double slope = 0.0, lateral_m = 0.0;
     int k = 0;
+    bool jumped = false;
     auto tick = [&] {
       std::vector<std::pair<double, double>> xy;
       for (const auto& [x, y] : row_points(0.0)) xy.push_back({x, lateral_m + slope * x});
       return nav.update(k++ * frame_s, [&](CameraId id, Detections& out) {
-        out = id == CameraId::kFront ? blobs_at(front, xy, 0.003) : Detections{};
+        out.clear();
+        if (id != CameraId::kFront) return true;
+        out = blobs_at(front, patch && jumped ? row_points(0.0) : xy, 0.003);
+        if (patch && jumped) {
+          const Detections heavy = blobs_at(front, xy, 0.009);
+          out.plants.insert(out.plants.end(), heavy.plants.begin(), heavy.plants.end());
+        }
         return true;
       });
     };
@@ -666,6 +675,7 @@ TEST_CASE("navigation: a fit turns a followed row's window by at most row_max_tu
     REQUIRE(std::abs(nav.window().offset_m) < 0.005);
     slope = slope_jump;
     lateral_m = lateral_jump_m;
+    jumped = true;
     const NavigationOutput out = tick();
     CHECK(out.feature_from_window);
     return nav.window();
@@ -683,9 +693,56 @@ TEST_CASE("navigation: a fit turns a followed row's window by at most row_max_tu
   // In the row's first 1.5 m (the entry may have left the window turned) per frame only.
   CHECK(window_after(0.4, 0.0, 0.05, 0.08, 0.0, 1.0).slope ==
         Approx(defaults.row_max_slope_step).margin(1e-6));
-  // Sideways 0.1 m per metre: 2.5 mm at 20 Hz instead of row_max_step_m.
-  CHECK(window_after(0.0, 0.1, 0.05, 0.0, 0.1).offset_m ==
+  // Sideways 0.1 m per metre: 2.5 mm at 20 Hz instead of row_max_step_m, a patch beside the
+  // row's crops that outweighs them.
+  CHECK(window_after(0.0, 0.1, 0.05, 0.0, 0.1, 2.0, true).offset_m ==
         Approx(0.1 * v_mps * 0.05).margin(0.001));
+  CHECK(window_after(0.4, 0.0, 0.05, 0.08, 0.0, 2.0, true).slope ==
+        Approx(0.4 * v_mps * 0.05).margin(1e-6));
+  // The defaults (0.2 /m, 0.1 m/m) hold the window against the patch as well.
+  CHECK(defaults.row_max_turn_per_m > 0.0);
+  CHECK(defaults.row_max_shift_per_m > 0.0);
+  CHECK(window_after(defaults.row_max_turn_per_m, defaults.row_max_shift_per_m, 0.05, 0.0, 0.1, 2.0,
+                     true)
+            .offset_m == Approx(defaults.row_max_shift_per_m * v_mps * 0.05).margin(0.001));
+}
+
+// faults_low_friction.yaml (tiny field): a wheel slipping on a low-friction patch turned the
+// robot by 0.15 rad without a command, so the row left the dead-reckoned window line (no crop
+// within fit_inlier_m of it for 1.5 s). Bounded per metre, the fits were clamped for 2 s, the
+// row was left 0.1 m off and the next row found 1.5 s late (2 of 3 rows). When none of the
+// window's crops is on its own line any more, the per-frame bounds alone hold.
+TEST_CASE("navigation: the per-metre bounds hold only while the window line still holds the row",
+          "[navigation][weeds][fault]") {
+  const CameraSetup front = camera(false), back = camera(true);
+  const NavigationConfig config = test_config();
+  REQUIRE(config.row_max_shift_per_m > 0.0);
+  REQUIRE(config.row_max_shift_per_m * config.forward_speed_mps * 0.05 < config.row_max_step_m);
+  // The row's crops all 0.1 m beside the window after 2 m of the row (the robot slipped
+  // sideways): followed by row_max_step_m at once, not 2.5 mm.
+  auto offset_after_jump = [&](double lateral_jump_m) {
+    Navigation nav(config, front, back);
+    double lateral_m = 0.0;
+    int k = 0;
+    auto tick = [&] {
+      return nav.update(k++ * 0.05, [&](CameraId id, Detections& out) {
+        out = id == CameraId::kFront ? blobs_at(front, row_points(lateral_m), 0.003) : Detections{};
+        return true;
+      });
+    };
+    while (k * 0.05 * config.forward_speed_mps < 2.0 - 1e-9) tick();
+    REQUIRE(nav.state() == NavState::kFollowRow);
+    REQUIRE(std::abs(nav.window().offset_m) < 0.005);
+    lateral_m = lateral_jump_m;
+    const NavigationOutput out = tick();
+    CHECK(out.feature_from_window);
+    return nav.window().offset_m;
+  };
+  CHECK(offset_after_jump(0.1) == Approx(config.row_max_step_m).margin(0.003));
+  // 4 cm: the crops are still within fit_inlier_m of the window line, the row is still there
+  // and the per-metre bound holds.
+  CHECK(offset_after_jump(0.04) ==
+        Approx(config.row_max_shift_per_m * config.forward_speed_mps * 0.05).margin(0.001));
 }
 
 TEST_CASE("navigation: a frame 150 ms old is moved by the commands sent since it was taken",

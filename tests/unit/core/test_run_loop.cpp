@@ -358,6 +358,13 @@ TEST_CASE(
   sc.run.set("max_sim_time_s", 200.0);
   sc.navigation.set("row_min_area_m2", 0.0);
   sc.navigation.set("row_contrast_min", 2.0);
+  // Without the per-metre window bounds (on by default since issue 12): which frames' noise
+  // passes the contrast is chaos, and the noise of seed 7 then happens to empty both windows
+  // mid-row (the window on the row, 5 mm off), "lost the row" before the exit_row checked
+  // here. Not the bounds' doing: over noise seeds 1-40 this sequence (exit_row, then
+  // enter_row within 6 s) comes in 20 runs without them and 21 with them.
+  sc.navigation.set("row_max_turn_per_m", 0.0);
+  sc.navigation.set("row_max_shift_per_m", 0.0);
   // The bound is the reverse path's. The s_curve headland (the default) asks the camera it
   // left on every frame of its move out: this noise passes there for the row after a gap, and
   // the robot goes back to the row until "lost the row": a safe stop in the field, not the

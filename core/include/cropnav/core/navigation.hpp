@@ -110,8 +110,12 @@ struct NavigationConfig {
   // row's direction and place in R change with the distance travelled along it (the S field
   // bends ≤ 0.14/m), not with the frame rate, and a weed patch beside the row must not turn
   // the window onto itself within a few frames. 0: the per-frame bounds alone.
-  double row_max_turn_per_m = 0.0;
-  double row_max_shift_per_m = 0.0;
+  // Only while the dead-reckoned window line still holds crops of the row: wheel slip turns
+  // the robot without a command, then the row is no longer where the window says and the
+  // per-frame bounds alone hold (low-friction patches: the window, held 0.15 rad and 0.1 m
+  // off the row for 2 s, entered the next row 1.5 s late).
+  double row_max_turn_per_m = 0.2;
+  double row_max_shift_per_m = 0.1;
   double next_row_side = 1.0;  // +1: next row on the robot's left (+y_R); -1: right
   int min_crops_for_fit = 2;
   double fit_inlier_m = 0.05;
@@ -325,6 +329,9 @@ class Navigation {
   /// Area-weighted robust line through the window's crops (RowFit::ok false when too few).
   RowFit fit_window(CameraId camera, const Selection& selection) const;
   static double ground_area_m2(const CameraSetup& setup, const GroundCrop& crop);
+  /// The dead-reckoned window line itself still holds a row: at least two of the window's
+  /// crops (min_crops_for_fit) within fit_inlier_m of it, with row_min_area_m2 of ground area.
+  bool window_line_holds_row(CameraId camera, const Selection& selection) const;
   /// Outer lateral edge (from the window centre) of the soil band require_row_contrast() uses.
   double between_outer_m() const;
   bool fit_and_track(CameraId camera, const Selection& selection, NavigationOutput& out);
