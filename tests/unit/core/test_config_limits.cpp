@@ -132,7 +132,10 @@ TEST_CASE("many top-level keys are checked in near-linear time", "[config][cli][
   const double small_cpu = best_cpu_seconds(small);
   const double large_cpu = best_cpu_seconds(large);
   const double baseline = baseline_cpu_seconds();
-  const double small_extra = std::max(small_cpu - baseline, 0.02);
+  // The floor: the small file's extra is ~0.06 s idle; under load a high baseline reading left
+  // it near 0 and the ratio read 8+ (failed once in a -j2 suite run beside other work). A
+  // quadratic loader costs seconds on the large file, still far over 8 x 0.05 s.
+  const double small_extra = std::max(small_cpu - baseline, 0.05);
   const double large_extra = large_cpu - baseline;
   INFO("extra cpu: 10k keys " << small_extra << " s, 40k keys " << large_extra << " s");
   CHECK(large_extra < 8.0 * small_extra);
