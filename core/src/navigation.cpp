@@ -1023,8 +1023,15 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& grab)
       // estimate mode: a shift by a wrong spacing (the neighbour row was out of view while
       // following, so nothing corrected it) leaves the window beside the new row. A row seen
       // within one assumed spacing beyond the window is the one to enter: move onto it.
+      // The geometric entry likewise: its S steers onto the dead-reckoned window, and wheel
+      // slip on a low-friction patch plus a spacing wider than the shift left that window 0.25 m
+      // short of the next row, the row in view beside it, found only when the S had ended on
+      // the wrong line (tiny field, faults_low_friction.yaml, 320x240: the robot reached row 3
+      // 1 m into it, 2 of 3 rows). Only crops beyond the window, nearer than one spacing.
+      const bool move_onto_beside =
+          config_.estimate_row_spacing || (config_.geometric_entry && entry_on_line_);
       double side_m = 0.0;
-      if (!crops && config_.estimate_row_spacing && rows_followed_ > 0 &&
+      if (!crops && move_onto_beside && rows_followed_ > 0 &&
           nearest_row_beside(sel, config_.row_spacing_m, side_m)) {
         window_.offset_m += config_.next_row_side * side_m;
         sel = select(camera_, primary);

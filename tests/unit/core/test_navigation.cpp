@@ -921,6 +921,45 @@ TEST_CASE("navigation: the reverse path's geometric entry keeps the dead-reckone
   CHECK(nav.window().slope == Approx(0.0).margin(0.01));
 }
 
+TEST_CASE("navigation: the geometric entry moves a short window onto the row beside it",
+          "[navigation][fault]") {
+  // Wheel slip on a low-friction patch and a spacing wider than the 0.5 m shift left the
+  // dead-reckoned window 0.25 m short of the next row, the row in view beside it: the S ended on
+  // the window's line and the row was found only then, reached 1 m into it (tiny field,
+  // faults_low_friction.yaml, 320x240: 2 of 3 rows). The controller entry keeps the paper's
+  // window (its servo on the window finds the row as before).
+  for (const bool geometric : {false, true}) {
+    // A wide lens, so the standing robot's back camera sees 0.75 m to the side.
+    CameraSetup front = camera(false), back = camera(true);
+    front.intrinsics = back.intrinsics = CameraIntrinsics::from_hfov(640, 480, 120.0 * kDeg);
+    NavigationConfig config = test_config();
+    config.geometric_entry = geometric;
+    config.exit_overshoot_m = 1.0;
+    config.max_curvature_per_m = 2.5;
+    config.headland_max_m = 50.0;
+    Navigation nav(config, front, back);
+    const double dt = 0.05;
+    int tick = 0;
+    auto step = [&](std::vector<double> f, std::vector<double> b, double v_mps) {
+      nav.update(tick++ * dt, [&](CameraId id, Detections& out) {
+        out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b, 3.0);
+        return true;
+      });
+      nav.on_command(VelocityCommand{v_mps, 0.0}, dt);
+    };
+    for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);
+    for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);
+    REQUIRE(nav.state() == NavState::kExitRow);
+    for (int i = 0; i < 100 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
+    REQUIRE(nav.state() == NavState::kEnterRow);
+    REQUIRE(nav.window().offset_m == Approx(0.5).margin(0.01));
+    // Driving the new way (backward), the back camera sees the next row 0.75 m to the left.
+    step({}, {0.75}, -0.5);
+    INFO("geometric " << geometric);
+    CHECK(nav.window().offset_m == Approx(geometric ? 0.75 : 0.5).margin(0.02));
+  }
+}
+
 namespace {
 
 /// Replaces the kinematic world's rows by arcs of radius_m (row r translated by r·0.5 m in y,
