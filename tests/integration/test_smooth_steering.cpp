@@ -47,9 +47,17 @@ double metric(const std::string& metrics, const std::string& key) {
 TEST_CASE("cropnav run: the default row-feature filter smooths the steering on the tiny field",
           "[integration][controller]") {
   const fs::path dir = fs::path(CROPNAV_BINARY_DIR) / "tests";
-  const std::string raw =
-      run_tiny(" --set controller.params.feature_time_constant_s=0", dir / "out-smooth-raw");
-  const std::string filtered = run_tiny("", dir / "out-smooth-filtered");  // the defaults
+  // The controller entry (the former default): with the geometric entry, the default since
+  // issue 12, the S after a row is found goes on in follow_row steered by headland_omega, not
+  // by the filtered controller, and its yaw-rate changes count in both runs' jerk (1.16 raw,
+  // 1.04 filtered): the filter's effect is what this test is about.
+  const std::string entry =
+      " --set navigation.entry_steering=controller --set navigation.exit_overshoot_m=1.2"
+      " --set navigation.max_curvature_per_m=1.5";
+  const std::string raw = run_tiny(entry + " --set controller.params.feature_time_constant_s=0",
+                                   dir / "out-smooth-raw");
+  const std::string filtered =
+      run_tiny(entry, dir / "out-smooth-filtered");  // the filter's defaults
   INFO("raw: " << raw);
   INFO("filtered: " << filtered);
   for (const std::string* m : {&raw, &filtered}) {

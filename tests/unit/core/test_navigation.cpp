@@ -219,6 +219,9 @@ TEST_CASE("navigation: estimate mode moves a mis-shifted window onto the row bes
     config.estimate_row_spacing = estimate;
     config.row_spacing_m = 0.5;
     config.next_row_side = 1.0;  // next row on the left
+    // The paper's scheme: the controller entry (the geometric entry, the default, moves onto a
+    // row beside the window as estimate mode does; its own test is further down).
+    config.geometric_entry = false;
     // A wide lens, so the standing robot's back camera sees 0.7 m to the side (a driving robot
     // gets there by steering towards the shifted window).
     CameraSetup front = camera(false), back = camera(true);
@@ -526,6 +529,10 @@ TEST_CASE("navigation: the s_curve headland finishes the sideways move before th
     return kinematic_run(4, 4.0, 0.5, [&](KinematicWorldEdit& e) {
       e.scenario.navigation.set("headland_path", path);
       e.scenario.navigation.set("exit_overshoot_m", 0.9);
+      // The paper's path is the controller entry (the geometric entry, the default, finishes
+      // the move after this halt: its own test is "...bounds the S's heading").
+      e.scenario.navigation.set("entry_steering", "controller");
+      e.scenario.navigation.set("max_curvature_per_m", 1.5);
     });
   };
   const RunResult reverse = run("reverse");
@@ -1273,6 +1280,12 @@ TEST_CASE("navigation: a row lost past a gap at its start is found beside the wi
         if ((p.row == 1 && p.x_m < 3.6) || p.row == 2) p.y_m += 0.15;
       }
       e.scenario.navigation.set("max_gap_m", max_gap_m);
+      // The controller entry (the former default), on which the search was made: the geometric
+      // entry, the default now, moves an empty window onto the row beside it and finds this row
+      // without gap bridging too (max_gap_m 0 missed no crop), so the check below could not fail.
+      e.scenario.navigation.set("entry_steering", "controller");
+      e.scenario.navigation.set("exit_overshoot_m", 1.2);
+      e.scenario.navigation.set("max_curvature_per_m", 1.5);
     });
   };
   const RunResult result = field(1.0);

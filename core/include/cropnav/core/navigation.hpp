@@ -59,9 +59,9 @@ struct NavigationConfig {
   // when the robot, braking at braking_decel_mps2 after frame_latency_s, will come to a halt
   // exit_overshoot_m past it. Waiting for the other camera's window to empty instead put the
   // halt one camera view plus the braking distance past the row end (2 m at 1 m/s).
-  // 1.2 m with `reverse`: its sideways move needs the room (1.0 m with the s_curve headland or
-  // the geometric entry).
-  double exit_overshoot_m = 1.2;
+  // 1.0 m: the geometric entry's S fits it (the controller entry, entry_steering controller,
+  // needs 1.2 m for its sideways move).
+  double exit_overshoot_m = 1.0;
   double braking_decel_mps2 = 1.0;
   double frame_latency_s = 0.1;
   // |v| while the row end is in view ahead, in exit_row, in enter_row and the first 1.5 m of a
@@ -86,15 +86,15 @@ struct NavigationConfig {
   double exit_shift_share = 0.5;
   double exit_shift_lead_m = 0.15;
   double headland_curvature_per_m = 1.2;  // the S's arcs; below max_curvature_per_m for margin
-  // `reverse` path, `entry_steering: geometric` (issue 12, opt-in with exit_overshoot_m 1.0 and
-  // max_curvature_per_m 2.5; off because it visits 2 of 3 rows with low-friction patches on the
-  // tiny field, faults_low_friction.yaml): after the reversal the S onto the
+  // `reverse` path, `entry_steering: geometric` (issue 12, the default with exit_overshoot_m 1.0
+  // and max_curvature_per_m 2.5, since a window left short by slip moves onto the row beside it:
+  // faults_low_friction.yaml 3/3): after the reversal the S onto the
   // shifted window is steered geometrically (the s_curve's entry law, headland_omega, with the
   // entry_* parameters) instead of by the controller servoing on the window line, so a tighter
   // S fits a shorter halt. The controller is no S: allowed 2.5/m it turned the robot to 57°
   // across the rows (small field seed 1). The heading is bounded (a straight stretch between
   // the two arcs): steeper, the next row's crops are seen across the window.
-  bool geometric_entry = false;
+  bool geometric_entry = true;  // the default since its low-friction failure was fixed
   double entry_curvature_per_m = 2.0;
   double entry_max_heading_rad = 0.6981317;  // 40°
   double entry_turn_lag_s = 0.4;  // the yaw rate ramps to 1 rad/s in 0.33 s: turn back earlier
@@ -141,8 +141,8 @@ struct NavigationConfig {
   bool steer_blind_to_window = true;
   // Applied by the caller (see `cropnav run`): no spinning on the spot while the robot brakes
   // and reverses after a shift, which swung it off the next row. The geometric entry's 2.0/m
-  // arcs want 2.5.
-  double max_curvature_per_m = 1.5;
+  // arcs want 2.5 (1.5 with the controller entry, which is no S: at 2.5 it turned to 57°).
+  double max_curvature_per_m = 2.5;
   // The camera pose the scheme assumes (default: the robot's mount).
   std::optional<double> tilt_rad;
   std::optional<double> height_m;
