@@ -58,6 +58,17 @@ struct Script {
   std::map<int, std::vector<double>> front, back;
 };
 
+/// A 4-row kinematic run whose every row was entered on its line: all visited, none missed,
+/// close to the rows, three row changes within max_maneuver_m of headland.
+void check_rows_entered_on_line(const RunMetrics& m, double max_maneuver_m) {
+  CHECK(m.completed);
+  CHECK(m.rows_visited == 4);
+  for (const auto& row : m.rows) CHECK(row.missed == 0);
+  CHECK(m.mean_dist_cm < 1.0);
+  CHECK(m.maneuvers_m.size() == 3);
+  CHECK(m.maneuver_space_m < max_maneuver_m);
+}
+
 }  // namespace
 
 TEST_CASE("navigation: each camera is asked for at most one frame a tick", "[navigation]") {
@@ -541,13 +552,7 @@ TEST_CASE("navigation: the s_curve headland finishes the sideways move before th
   int missed_reverse = 0;
   for (const auto& row : reverse.metrics.rows) missed_reverse += row.missed;
   CHECK(missed_reverse > 0);
-  const RunMetrics& m = s_curve.metrics;
-  CHECK(m.completed);
-  CHECK(m.rows_visited == 4);
-  for (const auto& row : m.rows) CHECK(row.missed == 0);
-  CHECK(m.mean_dist_cm < 1.0);
-  CHECK(m.maneuvers_m.size() == 3);
-  CHECK(m.maneuver_space_m < 0.8);
+  check_rows_entered_on_line(s_curve.metrics, 0.8);
 }
 
 TEST_CASE("navigation: the geometric entry after the reversal bounds the S's heading",
@@ -586,13 +591,7 @@ TEST_CASE("navigation: the geometric entry after the reversal bounds the S's hea
   // stays within its 40° bound.
   CHECK(max_heading_deg(controller) > 42.0);
   CHECK(max_heading_deg(geometric) < 41.0);
-  const RunMetrics& m = geometric.metrics;
-  CHECK(m.completed);
-  CHECK(m.rows_visited == 4);
-  for (const auto& row : m.rows) CHECK(row.missed == 0);
-  CHECK(m.mean_dist_cm < 1.0);
-  CHECK(m.maneuvers_m.size() == 3);
-  CHECK(m.maneuver_space_m < 1.0);
+  check_rows_entered_on_line(geometric.metrics, 1.0);
 }
 
 namespace {
