@@ -65,7 +65,7 @@ struct HoughParams {
   int lattice_starts = 8;           // pencils (coarse local maxima) tried as lattice starts
   std::string row_points = "runs";  // refit on mask runs or on plant centres
   bool profile_fit = true;          // lattice: refit on the index profile over the whole height
-  int profile_iterations = 4;       // profile points re-read from the refitted model this often
+  int profile_iterations = 10;  // profile points re-read from the refitted model at most this often
   double profile_min_spacing_px = 3.0;  // profile: image rows with a smaller spacing give none
   int profile_margin = 8;               // profile: index codes from (threshold - margin) count ...
   int profile_span = 32;                // ... up to (threshold - margin + span)
@@ -87,6 +87,12 @@ struct HoughParams {
   double row_refine_prior = 1.0;        // rows: prior holding each row's own bend at the model's
   bool double_spacing_check = true;     // profile: try the lattice of every other row too
   double double_spacing_margin = 1.5;   // ... kept when its coherence is this many times more
+  // Profile fits: a point's weight times 1 / (1 + (x / (centre_weight_frac W))^2), x its
+  // distance from the centre column (0: off). The even-spacing model holds best near the
+  // image centre (lens distortion compresses the outer rows), where the tracked row is.
+  double centre_weight_frac = 0.35;
+  std::string centre_weight_fits = "all";  // which profile fits: all, or bottom (step 5c only)
+  double profile_stop_px = 1.0;  // profile rounds end once no row moved more than this (0: all)
 
   template <class V>
   void visit(V& v) {
@@ -181,6 +187,14 @@ struct HoughParams {
     v.field("double_spacing_margin", double_spacing_margin, Unit{""}, Range{0.0, 100.0},
             "double spacing check: the wide lattice's coherence must exceed this many times the "
             "model's");
+    v.field("centre_weight_frac", centre_weight_frac, Unit{""}, Range{0.0, 10.0},
+            "profile fits: points weighted by 1 / (1 + (x / (this x width))^2), x the distance "
+            "from the centre column (0: off)");
+    v.field("centre_weight_fits", centre_weight_fits, {"all", "bottom"},
+            "profile fits the centre weight applies to: every one, or the bottom lattice only");
+    v.field("profile_stop_px", profile_stop_px, Unit{"px"}, Range{0.0, 100.0},
+            "profile fit: the rounds end early once a round moved no row by more than this "
+            "(0: always profile_iterations rounds)");
     v.field("profile_runs", profile_runs,
             "profile fit: fit the mask runs below lattice_top_frac together with the profile");
   }
@@ -759,8 +773,9 @@ class HoughDetector final : public Detector {
     LatticeFitOptions fo;
     if (!profile_options(po, fo)) return;
     const double v_to = p_.profile_to_frac * height;
+    const bool centre_all = p_.centre_weight_fits == "all";
     for (int it = 0; it < p_.profile_iterations; ++it) {
-      read_profile_points(model, height, po, -1e30, v_to, profile_points_);
+      read_profile_points(model, height, po, -1e30, v_to, profile_points_, centre_all);
       Lattice unwrapped = model;
       UnwrapOptions uo;
       uo.min_concentration = p_.unwrap_concentration;
@@ -773,7 +788,7 @@ class HoughDetector final : public Detector {
       if (slipped) {
         // The unwrapped model, fitted on the points read around its own rows, replaces the
         // plain fit only when the index lies more in phase with its rows.
-        read_profile_points(unwrapped, height, po, -1e30, v_to, profile_points_);
+        read_profile_points(unwrapped, height, po, -1e30, v_to, profile_points_, centre_all);
         if (fit_lattice(profile_points_, unwrapped, fo) &&
             (!fitted || in_phase(unwrapped, height, po, v_to) > in_phase(next, height, po, v_to))) {
           model = unwrapped;
@@ -781,8 +796,24 @@ class HoughDetector final : public Detector {
         }
       }
       if (!fitted) break;
+      const bool settled =
+          p_.profile_stop_px > 0.0 && moved_px(model, next, height) <= p_.profile_stop_px;
       model = next;
+      if (settled) break;
     }
+  }
+
+  // The most any of the nearest rows (k = -2..2 around the centre) moved from `a` to `b`, over
+  // a few image rows from the bottom up to where the spacing gets small.
+  double moved_px(const Lattice& a, const Lattice& b, int height) const {
+    double worst = 0.0;
+    for (int i = 0; i <= 8; ++i) {
+      const double v = (height - 1.0) * (1.0 - i / 8.0);
+      if (!(a.d_at(v) >= p_.profile_min_spacing_px)) break;
+      const double dc = std::abs(a.c_at(v) - b.c_at(v)), dd = std::abs(a.d_at(v) - b.d_at(v));
+      worst = std::max(worst, dc + 2.0 * dd);
+    }
+    return worst;
   }
 
   // A lattice at half the rows' spacing (weedy or vegetated inter-rows read as rows, twin
@@ -853,7 +884,7 @@ class HoughDetector final : public Detector {
     po.v_min_px = v_from;  // frame px, as profile_points compares it
     fo.s_bend = fo.d_quad = false;
     fo.bend_prior = 1e6;  // straight: c2 stays 0
-    read_profile_points(model, height, po, v_from, 1e30, profile_points_);
+    read_profile_points(model, height, po, v_from, 1e30, profile_points_, true);
     if (!fit_lattice(profile_points_, local, fo)) return false;
     // Row k of the local lattice must be row k of the model at the bottom (the crossings are
     // looked up by k): renumber by whole spacings if the fit moved it.
@@ -970,7 +1001,8 @@ class HoughDetector final : public Detector {
   // row mass (a run's weight is its length), plus (profile_runs) the model's run points below
   // v_from.
   void read_profile_points(const Lattice& model, int height, const ProfileOptions& po,
-                           double v_from, double v_to, std::vector<LatticePoint>& pts) {
+                           double v_from, double v_to, std::vector<LatticePoint>& pts,
+                           bool centre_weight = false) {
     const ProfileReading& reading = profile_reading(model, po, false);
     pts.clear();
     for (const LatticePoint& q : reading.points)
@@ -983,6 +1015,14 @@ class HoughDetector final : public Detector {
       lattice_points(model, height, 1, run_points_);
       for (const LatticePoint& q : run_points_)
         if (q.v_px >= v_from) pts.push_back(q);
+    }
+    if (centre_weight && p_.centre_weight_frac > 0.0) {
+      const double centre = 0.5 * (veg_width_ - 1),
+                   inv = 1.0 / (p_.centre_weight_frac * veg_width_);
+      for (LatticePoint& q : pts) {
+        const double x = (q.u_px - centre) * inv;
+        q.weight /= 1.0 + x * x;
+      }
     }
   }
 

@@ -367,3 +367,64 @@ TEST_CASE("hough: a frame's rows do not depend on the frames before it", "[hough
     same(fresh, after);
   }
 }
+
+// Lens distortion compresses the outer rows (barrel: most at the frame's top and bottom
+// edges), so an even-spacing lattice fitted on every row with the same weight misplaces the
+// central ones, the tracked row and its neighbours. The profile fits weight points toward the
+// centre column (centre_weight_frac), so the central rows follow the drawn ones more closely.
+TEST_CASE("hough weights the profile fits toward the centre under barrel distortion", "[hough]") {
+  test::SyntheticField field;
+  field.barrel_per_px2 = 4e-7;  // 6 % at the corners of 640 x 480
+  field.rows_each_side = 3;
+  const cv::Mat img = field.render();
+  // Mean error (px) over v = 0.3 H .. H - 1 of the tracked row and its two neighbours against
+  // the drawn rows k = -1, 0, 1.
+  auto central_error = [&](const std::vector<Override>& sets) {
+    Detections out;
+    make("hough", sets)->detect(view(img, PixelFormat::kBgr8), {}, out);
+    REQUIRE(out.tracked_row >= 1);
+    REQUIRE(out.tracked_row + 1 < static_cast<int>(out.rows.size()));
+    double sum = 0.0;
+    int n = 0;
+    for (int k = -1; k <= 1; ++k)
+      for (double v = 0.3 * field.height_px; v <= field.height_px - 1.0; v += 4.0) {
+        sum += std::abs(row_u(out.rows[static_cast<std::size_t>(out.tracked_row + k)], v) -
+                        field.drawn_row_u(k, v));
+        ++n;
+      }
+    return sum / n;
+  };
+  const double weighted = central_error({}), even = central_error({{"centre_weight_frac", "0"}});
+  INFO("central rows' mean error px: centre-weighted " << weighted << ", even " << even);
+  CHECK(weighted < 0.9 * even);  // measured 0.85 against 1.08 px
+  CHECK(weighted < 2.0);
+}
+
+// The profile rounds end once a round moved no row by more than profile_stop_px: with a stop
+// no round can pass, the first round ends them (the rows of a single round), and with the
+// stop off every round runs.
+TEST_CASE("hough ends the profile rounds once the rows settle", "[hough]") {
+  const std::string path =
+      std::string(CROPNAV_SHARED_DATA_DIR) + "/real_rows/crbd/images/crop_row_004.jpg";
+  const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
+  REQUIRE(!img.empty());
+  auto rows_of = [&](const std::vector<Override>& sets) {
+    Detections out;
+    make("hough", sets)->detect(view(img, PixelFormat::kBgr8), {}, out);
+    REQUIRE(!out.rows.empty());
+    return out;
+  };
+  auto same = [](const Detections& x, const Detections& y) {
+    if (x.rows.size() != y.rows.size() || x.tracked_row != y.tracked_row) return false;
+    for (std::size_t i = 0; i < x.rows.size(); ++i)
+      if (x.rows[i].u0_px != y.rows[i].u0_px || x.rows[i].u1_px != y.rows[i].u1_px ||
+          x.rows[i].bend_px != y.rows[i].bend_px || x.rows[i].s_bend_px != y.rows[i].s_bend_px)
+        return false;
+    return true;
+  };
+  const Detections one = rows_of({{"profile_iterations", "1"}, {"profile_stop_px", "0"}});
+  const Detections ten = rows_of({{"profile_iterations", "10"}, {"profile_stop_px", "0"}});
+  const Detections stopped = rows_of({{"profile_iterations", "10"}, {"profile_stop_px", "100"}});
+  CHECK(same(stopped, one));
+  CHECK_FALSE(same(ten, one));  // the rounds do move the rows, so the stop is what ended them
+}
