@@ -65,7 +65,7 @@ struct HoughParams {
   int lattice_starts = 8;           // pencils (coarse local maxima) tried as lattice starts
   std::string row_points = "runs";  // refit on mask runs or on plant centres
   bool profile_fit = true;          // lattice: refit on the index profile over the whole height
-  int profile_iterations = 10;  // profile points re-read from the refitted model at most this often
+  int profile_iterations = 4;  // profile points re-read from the refitted model at most this often
   double profile_min_spacing_px = 3.0;  // profile: image rows with a smaller spacing give none
   int profile_margin = 8;               // profile: index codes from (threshold - margin) count ...
   int profile_span = 32;                // ... up to (threshold - margin + span)
@@ -90,9 +90,9 @@ struct HoughParams {
   // Profile fits: a point's weight times 1 / (1 + (x / (centre_weight_frac W))^2), x its
   // distance from the centre column (0: off). The even-spacing model holds best near the
   // image centre (lens distortion compresses the outer rows), where the tracked row is.
-  double centre_weight_frac = 0.35;
+  double centre_weight_frac = 0.0;
   std::string centre_weight_fits = "all";  // which profile fits: all, or bottom (step 5c only)
-  double profile_stop_px = 1.0;  // profile rounds end once no row moved more than this (0: all)
+  double profile_stop_px = 0.0;  // profile rounds end once no row moved more than this (0: all)
 
   template <class V>
   void visit(V& v) {
