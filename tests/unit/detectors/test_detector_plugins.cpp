@@ -396,7 +396,7 @@ TEST_CASE("hough weights the profile fits toward the centre under barrel distort
   };
   const double weighted = central_error({{"centre_weight_frac", "0.35"}}), even = central_error({});
   INFO("central rows' mean error px: centre-weighted " << weighted << ", even " << even);
-  CHECK(weighted < 0.9 * even);  // measured 0.85 against 1.08 px
+  CHECK(weighted < 0.9 * even);  // measured 0.86 against 1.08 px
   CHECK(weighted < 2.0);
 }
 
