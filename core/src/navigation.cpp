@@ -545,41 +545,30 @@ bool Navigation::track_row_left(const Selection& sel) {
   return true;
 }
 
-bool Navigation::nearest_row_beside(const Selection& sel, double min_side_m, double max_side_m,
-                                    double& side_m) const {
-  // Lateral distances of crops outside the window, + towards the next-row side, within
-  // (min_side_m, max_side_m); on each side of the window the nearest cluster with at least
-  // three members is a row, and the nearer of the two is the one returned.
+bool Navigation::nearest_row_beside(const Selection& sel, double max_side_m, double& side_m) const {
+  // Lateral distances of crops beyond the window on the next-row side; the nearest cluster
+  // with at least three members is the neighbouring row.
   const double delta = config_.row_spacing_m;
-  std::vector<double> beyond, short_of;  // |side| ascending on each side
+  std::vector<double> d;
   for (const GroundCrop& c : sel.outside) {
     const double side = config_.next_row_side * window_.lateral_of(c.x_m, c.y_m);
-    if (side <= min_side_m || side >= max_side_m) continue;
-    if (side > 0.5 * config_.window_width_m) beyond.push_back(side);
-    if (side < -0.5 * config_.window_width_m) short_of.push_back(-side);
+    if (side > 0.5 * config_.window_width_m && side < max_side_m) d.push_back(side);
   }
-  const auto nearest_cluster = [delta](std::vector<double> d, double& at) {
-    std::sort(d.begin(), d.end());
-    for (size_t i = 0; i < d.size(); ++i) {
-      std::vector<double> cluster;
-      for (size_t j = i; j < d.size() && d[j] <= d[i] + 0.3 * delta; ++j) cluster.push_back(d[j]);
-      if (cluster.size() >= 3) {
-        at = median(cluster);
-        return true;
-      }
+  std::sort(d.begin(), d.end());
+  for (size_t i = 0; i < d.size(); ++i) {
+    std::vector<double> cluster;
+    for (size_t j = i; j < d.size() && d[j] <= d[i] + 0.3 * delta; ++j) cluster.push_back(d[j]);
+    if (cluster.size() >= 3) {
+      side_m = median(cluster);
+      return true;
     }
-    return false;
-  };
-  double far_m = 0.0, near_m = 0.0;
-  const bool far = nearest_cluster(beyond, far_m), near = nearest_cluster(short_of, near_m);
-  if (!far && !near) return false;
-  side_m = near && (!far || near_m < far_m) ? -near_m : far_m;
-  return true;
+  }
+  return false;
 }
 
 void Navigation::observe_neighbours(const Selection& sel) {
   double side_m = 0.0;
-  if (nearest_row_beside(sel, 0.0, 2.5 * config_.row_spacing_m, side_m)) {
+  if (nearest_row_beside(sel, 2.5 * config_.row_spacing_m, side_m)) {
     spacing_sum_m_ += side_m;
     ++spacing_frames_;
   }
@@ -1043,8 +1032,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& grab)
           config_.estimate_row_spacing || (config_.geometric_entry && entry_on_line_);
       double side_m = 0.0;
       if (!crops && move_onto_beside && rows_followed_ > 0 &&
-          nearest_row_beside(sel, -0.5 * row_spacing_for_shift_m(), config_.row_spacing_m,
-                             side_m)) {
+          nearest_row_beside(sel, config_.row_spacing_m, side_m)) {
         window_.offset_m += config_.next_row_side * side_m;
         sel = select(camera_, primary);
       }

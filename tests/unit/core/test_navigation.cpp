@@ -966,47 +966,6 @@ TEST_CASE("navigation: the geometric entry moves a short window onto the row bes
   }
 }
 
-TEST_CASE("navigation: the entry moves an empty window onto the nearer row, on either side",
-          "[navigation][canopy]") {
-  // Closed canopy, stage 0.8, self-built robot, seed 2: row 2 lay 0.39 m from row 1, the shift
-  // put the window 0.13 m beyond it (just outside its +-0.125 m), and the move onto a row beside
-  // the window, which looked only beyond it, took row 3 (0.96 m): row 2 was never driven.
-  // The row is the one nearest the window, short of it as well, but never within half a
-  // spacing of the row just left (-0.5 m here); a row beyond the window still counts when it is
-  // the nearer one.
-  struct Case {
-    std::vector<double> rows_seen;  // after the shift, relative to the robot (row left at 0)
-    double expected_offset_m;
-  };
-  for (const Case& c : {Case{{0.0, 0.35, 0.95}, 0.35}, Case{{0.0, 0.75}, 0.75},
-                        Case{{0.0, 0.30, 0.68}, 0.68}, Case{{0.0, 0.2}, 0.5}}) {
-    CameraSetup front = camera(false), back = camera(true);
-    front.intrinsics = back.intrinsics = CameraIntrinsics::from_hfov(640, 480, 120.0 * kDeg);
-    NavigationConfig config = test_config();
-    REQUIRE(config.geometric_entry);
-    config.headland_max_m = 50.0;
-    Navigation nav(config, front, back);
-    const double dt = 0.05;
-    int tick = 0;
-    auto step = [&](std::vector<double> f, std::vector<double> b, double v_mps) {
-      nav.update(tick++ * dt, [&](CameraId id, Detections& out) {
-        out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b, 3.0);
-        return true;
-      });
-      nav.on_command(VelocityCommand{v_mps, 0.0}, dt);
-    };
-    for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);
-    for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);
-    REQUIRE(nav.state() == NavState::kExitRow);
-    for (int i = 0; i < 100 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
-    REQUIRE(nav.state() == NavState::kEnterRow);
-    REQUIRE(nav.window().offset_m == Approx(0.5).margin(0.01));
-    step({}, c.rows_seen, -0.5);
-    INFO("rows at " << c.rows_seen[1] << ", expected " << c.expected_offset_m);
-    CHECK(nav.window().offset_m == Approx(c.expected_offset_m).margin(0.02));
-  }
-}
-
 namespace {
 
 /// Replaces the kinematic world's rows by arcs of radius_m (row r translated by r·0.5 m in y,

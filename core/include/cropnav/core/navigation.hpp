@@ -362,10 +362,9 @@ class Navigation {
   bool fit_and_track(CameraId camera, const Selection& selection, NavigationOutput& out);
   bool window_feature(CameraId camera, NavigationOutput& out) const;
   void observe_neighbours(const Selection& selection);
-  /// The row (>= 3 crops) nearest the window outside it, its lateral distance from the window
-  /// centre (+ towards the next-row side) within (min_side_m, max_side_m).
-  bool nearest_row_beside(const Selection& selection, double min_side_m, double max_side_m,
-                          double& side_m) const;
+  /// The nearest row (>= 3 crops) beyond the window on the next-row side, closer than
+  /// max_side_m: its lateral distance from the window centre.
+  bool nearest_row_beside(const Selection& selection, double max_side_m, double& side_m) const;
   void transition(double stamp_s, NavState to, const std::string& detail);
   /// Ground x_R of the bottom and top centre pixels of camera `id` (its view along the robot).
   void view_extent(CameraId id, double& near_x_m, double& far_x_m) const;
