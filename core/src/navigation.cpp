@@ -434,6 +434,7 @@ void Navigation::on_command(const VelocityCommand& command, double dt_s, double 
     v_now_mps_ = command.v_mps;
   }
   if (std::isfinite(command.omega_radps)) omega_now_radps_ = command.omega_radps;
+  if (dt_s > 0.0 && std::isfinite(dt_s)) command_dt_s_ = dt_s;
   if (std::isfinite(command.v_mps) && dt_s > 0.0)
     distance_without_row_m_ += std::abs(command.v_mps) * dt_s;
   if (state_ == NavState::kExitRow && std::isfinite(command.v_mps) && dt_s > 0.0)
@@ -521,6 +522,13 @@ void Navigation::s_curve_steering(const Selection& sel, bool fitted, NavigationO
   // the way out instead made ω swing while the speed fell, 0.81 cm on the latency field).
   const bool braking = v_now_mps_ * direction_ < 0.0;
   out.omega_radps = braking ? 0.0 : headland_omega(line, direction_, speed_now_mps_);
+  // The geometric entry's S ramps its yaw rate itself, continuous with the last command (the
+  // S's start after the shift, and its hand-over from enter_row into follow_row).
+  const double accel = config_.entry_yaw_accel_radps2;
+  if (!config_.s_curve_headland && accel > 0.0 && command_dt_s_ > 0.0) {
+    const double step = accel * command_dt_s_;
+    out.omega_radps = std::clamp(out.omega_radps, omega_now_radps_ - step, omega_now_radps_ + step);
+  }
 }
 
 bool Navigation::track_row_left(const Selection& sel) {
@@ -622,6 +630,12 @@ double Navigation::stopping_distance_m() const {
 double Navigation::speed_mps(const Selection& sel) const {
   const double cruise = config_.forward_speed_mps;
   const double slow = std::min(cruise, config_.headland_speed_mps);
+  // The geometric entry's S (after the reversal, until handed to the controller): slower, so
+  // that its yaw rate changes less per second (dω/dt = v²·dκ/ds on the same path).
+  if (config_.geometric_entry && !config_.s_curve_headland && entry_on_line_ &&
+      config_.entry_speed_mps > 0.0 &&
+      (state_ == NavState::kEnterRow || state_ == NavState::kFollowRow))
+    return std::min(slow, config_.entry_speed_mps);
   if (state_ != NavState::kFollowRow) return slow;
   // Following: slow down once the row end is in view ahead (the window's farthest crop well
   // short of the camera's far edge) or the window came up empty.
@@ -642,7 +656,11 @@ double Navigation::headland_omega(const GroundWindow& line, double direction,
   // acceleration and the body follows late: the turn back onto the line must start early).
   // The s_curve path's own S, or the geometric entry after the reverse path's halt.
   const bool s_curve = config_.s_curve_headland;
-  const double lag_s = s_curve ? config_.turn_lag_s : config_.entry_turn_lag_s;
+  double lag_s = s_curve ? config_.turn_lag_s : config_.entry_turn_lag_s;
+  // A slower ramp of its own (entry_yaw_accel_radps2): the arc's yaw rate κ·v is reached
+  // κ·v/a after the law asks for it, so the turns start half of that earlier.
+  if (!s_curve && config_.entry_yaw_accel_radps2 > 0.0)
+    lag_s += 0.5 * config_.entry_curvature_per_m * speed_mps / config_.entry_yaw_accel_radps2;
   const double psi_rad = -std::atan(line.slope);
   const double e_m = -line.offset_m / norm +
                      v_now_mps_ * lag_s * std::sin(psi_rad + 0.5 * omega_now_radps_ * lag_s);
@@ -680,7 +698,14 @@ double Navigation::headland_omega(const GroundWindow& line, double direction,
   const double kappa_max =
       config_.max_curvature_per_m > 0.0 ? config_.max_curvature_per_m : 2.0 * curvature_per_m;
   const double omega_max = kappa_max * speed_mps;
-  return std::clamp(omega_ff + kHeadingGainPerS * (psi_target_rad - psi_rad), -omega_max,
+  // With the S's own slower ramp the heading still grows by ω·|ω|/(2a) while ω ramps to 0:
+  // steered on the heading it would stop at, so as not to overshoot its heading bound (paper
+  // field seed 1 with the ramp alone: 47° against 40°, then past the line).
+  double psi_stop_rad = psi_rad;
+  if (!s_curve && config_.entry_yaw_accel_radps2 > 0.0)
+    psi_stop_rad +=
+        omega_now_radps_ * std::abs(omega_now_radps_) / (2.0 * config_.entry_yaw_accel_radps2);
+  return std::clamp(omega_ff + kHeadingGainPerS * (psi_target_rad - psi_stop_rad), -omega_max,
                     omega_max);
 }
 

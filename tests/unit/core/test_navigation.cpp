@@ -594,6 +594,63 @@ TEST_CASE("navigation: the geometric entry after the reversal bounds the S's hea
   check_rows_entered_on_line(geometric.metrics, 1.0);
 }
 
+TEST_CASE("navigation: the geometric entry's S, slower and ramped (opt-in), turns more gently",
+          "[navigation][speed][smooth]") {
+  // Issue 12: the S after the reversal (0.5 m sideways within ~1 m of headland) goes on in
+  // follow_row until the robot is on the line, and its yaw-rate ramps were most of the default
+  // run's jerk while following: the law steps onto its arcs, the limiter ramps that at the
+  // robot's 3 rad/s² (0.15 rad/s a tick), and near the line the law chattered a tick apart. Its
+  // path is fixed by the headland, so dω/dt = v²·dκ/ds: driven slower (entry_speed_mps) and
+  // ramped by itself (entry_yaw_accel_radps2) the S changes the yaw rate less per second and
+  // still enters every row on its line. Both at 0 give the S as before.
+  constexpr double kEntrySpeedMps = 0.3, kEntryYawAccelRadps2 = 0.8;  // the opt-in values
+  auto run = [&](bool smooth) {
+    return kinematic_run(4, 4.0, 0.5, [&](KinematicWorldEdit& e) {
+      e.scenario.navigation.set("entry_speed_mps", smooth ? kEntrySpeedMps : 0.0);
+      e.scenario.navigation.set("entry_yaw_accel_radps2", smooth ? kEntryYawAccelRadps2 : 0.0);
+    });
+  };
+  const RunResult before = run(false);
+  const RunResult slow = run(true);
+  INFO("before: jerk " << before.metrics.omega_jerk_rms_radps2 << "\n"
+                       << event_log(before) << "\nslow: jerk " << slow.metrics.omega_jerk_rms_radps2
+                       << "\n"
+                       << event_log(slow));
+  // Off by default: the S as before.
+  CHECK(test_config().entry_speed_mps == 0.0);
+  CHECK(test_config().entry_yaw_accel_radps2 == 0.0);
+  // Largest speed of the robot while the S steers it: enter_row after a row's reversal, once the
+  // robot drives the new way (the first row is entered from the start, without an S).
+  auto max_enter_speed = [](const RunResult& r) {
+    double worst = 0.0, old_way = 0.0;
+    for (const TrajectorySample& s : r.record.samples) {
+      if (s.state == NavState::kExitRow) old_way = s.v_mps;
+      if (s.state == NavState::kEnterRow && s.v_mps * old_way < 0.0)
+        worst = std::max(worst, std::abs(s.v_mps));
+    }
+    return worst;
+  };
+  CHECK(max_enter_speed(before) > 0.45);
+  CHECK(max_enter_speed(slow) < kEntrySpeedMps + 0.01);
+  CHECK(slow.metrics.omega_jerk_rms_radps2 < 0.7 * before.metrics.omega_jerk_rms_radps2);
+  // No step of the yaw rate beyond the S's ramp while following (the limiter's 0.15 rad/s a
+  // tick before): the largest |Δω| a tick in follow_row.
+  auto max_step = [](const RunResult& r) {
+    double worst = 0.0;
+    const auto& s = r.record.samples;
+    for (size_t i = 1; i < s.size(); ++i)
+      if (s[i].state == NavState::kFollowRow && s[i - 1].state == NavState::kFollowRow)
+        worst = std::max(worst, std::abs(s[i].omega_radps - s[i - 1].omega_radps));
+    return worst;
+  };
+  INFO("largest step a tick: before " << max_step(before) << ", slow " << max_step(slow));
+  CHECK(max_step(before) > 0.12);
+  CHECK(max_step(slow) < 0.1);
+  // Every row entered on its line; the cost is accuracy (measured 0.39 -> 0.55 cm here, and
+  // rows lost on the paper field's seeds 1 and 2 before the ψ_stop term): why it is opt-in.
+  check_rows_entered_on_line(slow.metrics, 1.0);
+}
+
 namespace {
 
 /// Blobs at ground points (x_R along the view, y_R) of camera `cam`, each with the pixel area of

@@ -98,7 +98,19 @@ struct NavigationConfig {
   double entry_curvature_per_m = 2.0;
   double entry_max_heading_rad = 0.6981317;  // 40°
   double entry_turn_lag_s = 0.4;  // the yaw rate ramps to 1 rad/s in 0.33 s: turn back earlier
-  double turn_lag_s = 0.25;       // the S turns back this far ahead of its line
+  // The geometric entry's S, smoother (issue 12, helper `smooth`): its path is fixed by the
+  // headland (0.5 m sideways within ~1 m), and it goes on in follow_row until the robot is on
+  // the line: its yaw-rate ramps were 80 % of the default run's squared yaw-rate change while
+  // following. dω/dt = v²·dκ/ds on the same path, so the S is driven at entry_speed_mps (|v|
+  // cap after the reversal until the hand-over to the controller; 0: headland_speed_mps), and
+  // it ramps its yaw rate at entry_yaw_accel_radps2 itself (0: the robot's 3 rad/s² through
+  // the limiter, 0.15 rad/s a tick, onto arcs the law asks for at once; near the line the law
+  // chattered a tick apart), its turns starting half the ramp earlier (lag + ½·κ·v/a).
+  // Opt-in: 0.3 m/s with 0.8 rad/s² took the default run's jerk 0.55 -> 0.34 rad/s², but the
+  // ramp alone lost a row on paper field seeds 1 and 2 (core/NAVIGATION.md, "smoother S").
+  double entry_speed_mps = 0.0;
+  double entry_yaw_accel_radps2 = 0.0;
+  double turn_lag_s = 0.25;  // the S turns back this far ahead of its line
   // Row evidence must look like a row: the window's crops per metre of width at least this many
   // times those in the soil between the rows beside it. Noise is spread evenly; a row is not.
   // Off by default: on the default field together with the yaw-rate low-pass it lost a row
@@ -196,6 +208,12 @@ struct NavigationConfig {
     v.field("entry_turn_lag_s", entry_turn_lag_s, Unit{"s"}, Range{0.0, 2.0},
             "geometric entry: the steering works on the lateral distance predicted this far "
             "ahead");
+    v.field("entry_speed_mps", entry_speed_mps, Unit{"m/s"}, Range{0.0, 2.0},
+            "geometric entry: |v| cap while the S steers onto the next row (0: "
+            "headland_speed_mps); slower, the S changes its yaw rate less per second");
+    v.field("entry_yaw_accel_radps2", entry_yaw_accel_radps2, Unit{"rad/s^2"}, Range{0.0, 20.0},
+            "geometric entry: the S's yaw rate changes by at most this per second (0: the "
+            "robot's limit); its turns start half the ramp earlier");
     v.field("turn_lag_s", turn_lag_s, Unit{"s"}, Range{0.0, 2.0},
             "s_curve: the headland steering works on the lateral distance predicted this far "
             "ahead (yaw-rate ramp and the body's response)");
@@ -452,6 +470,7 @@ class Navigation {
   double speed_now_mps_ = 0.0;       // |v| of the last command
   double v_now_mps_ = 0.0;           // signed v of the last command
   double omega_now_radps_ = 0.0;     // ω of the last command
+  double command_dt_s_ = 0.0;        // the time the last command was sent for
   bool exit_shift_started_ = false;  // s_curve: the sideways move on the way out has begun
   bool entry_on_line_ = false;       // s_curve: steering onto the next row, not yet on it
   bool dead_reckoning_ = false;      // on_command() was called: distances come from the commands
