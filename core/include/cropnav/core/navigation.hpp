@@ -106,8 +106,9 @@ struct NavigationConfig {
   // it ramps its yaw rate at entry_yaw_accel_radps2 itself (0: the robot's 3 rad/s² through
   // the limiter, 0.15 rad/s a tick, onto arcs the law asks for at once; near the line the law
   // chattered a tick apart), its turns starting half the ramp earlier (lag + ½·κ·v/a).
-  // Opt-in: 0.3 m/s with 0.8 rad/s² took the default run's jerk 0.55 -> 0.34 rad/s², but the
-  // ramp alone lost a row on paper field seeds 1 and 2 (core/NAVIGATION.md, "smoother S").
+  // Opt-in: 0.3 m/s with 0.8 rad/s² took the default run's jerk 0.55 -> 0.33 rad/s² (0.46 cm);
+  // the ramp without the stop-heading term lost a row on paper field seeds 1 and 2, with it the
+  // checks were only partly rerun (core/NAVIGATION.md, "A smoother S after the reversal").
   double entry_speed_mps = 0.0;
   double entry_yaw_accel_radps2 = 0.0;
   double turn_lag_s = 0.25;  // the S turns back this far ahead of its line
