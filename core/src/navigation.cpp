@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "cropnav/core/camera_model.hpp"
@@ -100,6 +101,13 @@ constexpr double kTrackCurveGain = 0.7;
 constexpr double kTrackCurveMinM = 0.005;  // ... and by at least this much (exact rows: ~0)
 // The scheme works in the rectified image (same K, no distortion): detections are undistorted
 // on the way in, so rows are straight lines and the feature is a pinhole one.
+// The paths of the rows driven (issue 12): a point every kDrivenPathStepM of follow_row;
+// enter_row ignores crops within kDrivenRowShare of a spacing of it (the next row is one
+// spacing off, the robot within a few cm of the row it follows).
+constexpr double kDrivenPathStepM = 0.1;
+constexpr double kDrivenRowShare = 0.35;
+constexpr size_t kDrivenPathMaxPoints = 5000;  // ~500 m of rows
+
 CameraSetup assumed(CameraSetup camera, const NavigationConfig& config) {
   if (config.tilt_rad) camera.mount.tilt_rad = *config.tilt_rad;
   if (config.height_m) camera.mount.z_m = *config.height_m;
@@ -178,9 +186,59 @@ Navigation::Selection Navigation::select(CameraId camera, const Detections& dete
       if (lateral_m < between_outer_m()) ++sel.between;
     }
   }
+  if (state_ == NavState::kEnterRow) set_aside_driven_row(sel);
   require_row_contrast(sel);
   require_row_area(camera, sel);
   return sel;
+}
+
+void Navigation::record_driven_path() {
+  // Without commands nothing moves the points with the robot.
+  if (!dead_reckoning_) return;
+  if (!driving_path_.empty() &&
+      std::hypot(driving_path_.back().x_m, driving_path_.back().y_m) < kDrivenPathStepM)
+    return;
+  driving_path_.push_back(PathPoint{0.0, 0.0});
+}
+
+double Navigation::distance_to_driven_row_m(double x_m, double y_m) const {
+  double best_m = std::numeric_limits<double>::infinity();
+  for (const std::vector<PathPoint>& path : driven_paths_)
+    for (size_t i = 0; i < path.size(); ++i) {
+      const PathPoint& a = path[i];
+      const PathPoint& b = i + 1 < path.size() ? path[i + 1] : a;
+      const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m;
+      const double len2 = dx * dx + dy * dy;
+      const double t =
+          len2 > 0.0 ? std::clamp(((x_m - a.x_m) * dx + (y_m - a.y_m) * dy) / len2, 0.0, 1.0) : 0.0;
+      best_m = std::min(best_m, std::hypot(x_m - a.x_m - t * dx, y_m - a.y_m - t * dy));
+    }
+  return best_m;
+}
+
+void Navigation::commit_driven_path() {
+  if (driving_path_.empty()) return;
+  driven_paths_.push_back(std::move(driving_path_));
+  driving_path_.clear();
+  // Bounded work per command and crop: the oldest rows go first.
+  size_t points = 0;
+  for (const std::vector<PathPoint>& path : driven_paths_) points += path.size();
+  while (driven_paths_.size() > 1 && points > kDrivenPathMaxPoints) {
+    points -= driven_paths_.front().size();
+    driven_paths_.erase(driven_paths_.begin());
+  }
+}
+
+void Navigation::set_aside_driven_row(Selection& sel) const {
+  if (driven_paths_.empty()) return;
+  const double near_m = kDrivenRowShare * config_.row_spacing_m;
+  // Kept in `outside`: the row just left still places the window beside it (track_row_left).
+  auto on_driven = [&](const GroundCrop& c) {
+    return distance_to_driven_row_m(c.x_m, c.y_m) < near_m;
+  };
+  for (const GroundCrop& c : sel.inside)
+    if (on_driven(c)) sel.outside.push_back(c);
+  std::erase_if(sel.inside, on_driven);
 }
 
 double Navigation::between_outer_m() const {
@@ -454,6 +512,9 @@ void Navigation::on_command(const VelocityCommand& command, double dt_s, double 
   double ax, ay, bx, by;
   for (GapCrop& g : gap_crops_) moved(g.x_m, g.y_m, g.x_m, g.y_m);
   for (GapCrop& g : row_track_) moved(g.x_m, g.y_m, g.x_m, g.y_m);
+  for (PathPoint& p : driving_path_) moved(p.x_m, p.y_m, p.x_m, p.y_m);
+  for (std::vector<PathPoint>& path : driven_paths_)
+    for (PathPoint& p : path) moved(p.x_m, p.y_m, p.x_m, p.y_m);
   if (gap_bridged_) moved(gap_start_x_m_, gap_start_y_m_, gap_start_x_m_, gap_start_y_m_);
   if (row_end_known_) {
     moved(row_end_x_m_, window_.offset_m + window_.slope * row_end_x_m_, ax, ay);
@@ -950,6 +1011,7 @@ void Navigation::leave_row(double stamp_s, const DetectionSource& detect, const 
   // The camera we left decides: it sees the row again after a gap, or nothing (the row end).
   if (resume_after_gap(stamp_s, detect, sel, out)) return;
   // Out of the row: shift the window one row over and drive the other way.
+  commit_driven_path();
   const double spacing = row_spacing_for_shift_m();
   // Straighten the window where the row was last seen, then shift it sideways.
   if (config_.exit_turn_rad > 0.0 || exit_shift_started_) {
@@ -1089,6 +1151,7 @@ NavigationOutput Navigation::update(double stamp_s, const DetectionSource& grab)
         // The speed actually commanded (it may be capped or ramping), else the cruise speed.
         follow_distance_m_ += (dead_reckoning_ ? speed_now_mps_ : config_.forward_speed_mps) * dt_s;
         note_row_end(sel, false);
+        record_driven_path();
       } else {
         note_row_end(sel, true);
         // Plants after a gap on the row's line, seen by the camera we left: the row goes on.

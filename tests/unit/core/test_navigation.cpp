@@ -1052,6 +1052,28 @@ TEST_CASE("navigation: rows on a 10 m arc, every row and a clean finish", "[navi
   CHECK(result.metrics.maneuvers_m.size() == 2);
 }
 
+TEST_CASE("navigation: after the last row on an arc the row just driven is not entered again",
+          "[navigation][row_end]") {
+  // Issue 12 (worlds/stress/arc.yaml, self-built robot, 10 m radius): past the last row the
+  // window, shifted one spacing along the exit's tangent, is straight; driving back it crossed
+  // the bending row just driven in its middle, "row 4 found", and so on until the time limit.
+  // The rows here are 8 m arcs of 10 m radius as there: the shifted window meets the last row
+  // ~3 m back. Crops on the path of the row driven last are not a new row: the search ends.
+  const RunResult result = kinematic_run(3, 8.0, 0.5, [](KinematicWorldEdit& e) {
+    bend_rows(e.world, 8.0, 10.0);
+    e.scenario.navigation.set("enter_max_distance_m", 8.0);
+    e.scenario.navigation.set("headland_max_m", 10.0);
+  });
+  INFO(event_log(result));
+  int rows_found = 0;
+  for (const auto& ev : result.record.events)
+    if (ev.from == NavState::kEnterRow && ev.to == NavState::kFollowRow) ++rows_found;
+  CHECK(result.stop.code == StopCode::kFieldDone);
+  CHECK(result.metrics.rows_visited == 3);
+  CHECK(rows_found == 3);  // every row once: none entered again after the last one
+  CHECK(result.metrics.maneuvers_m.size() == 2);
+}
+
 namespace {
 
 /// Scripted row with a 1.1 m gap (plants every 0.1 m up to x = 2 m, again from 3.1 m), the

@@ -411,6 +411,17 @@ class Navigation {
   };
   /// Robust fit of the last metres of row_track_ before the row end; false when too few.
   bool fit_row_track(RowCurve& curve) const;
+  /// follow_row: adds the robot's position (the origin of R) to the path of the row being
+  /// driven, every kDrivenPathStepM.
+  void record_driven_path();
+  /// leave_row: the path of the row just driven joins those of the rows driven before.
+  void commit_driven_path();
+  /// Distance in R from (x_m, y_m) to the paths of the rows driven to their end; +inf when
+  /// none is known.
+  double distance_to_driven_row_m(double x_m, double y_m) const;
+  /// enter_row: the window's crops on a row driven (within kDrivenRowShare of a spacing of
+  /// its path) are not the next row: they move to `outside`.
+  void set_aside_driven_row(Selection& selection) const;
   /// The exit_row decision: shift to the next row, or resume following after a gap.
   void leave_row(double stamp_s, const DetectionSource& detect, const Detections& primary,
                  Selection& selection, NavigationOutput& out, const std::string& why);
@@ -440,6 +451,15 @@ class Navigation {
   // per plant), the last metres of it: the row past its end is fitted on them.
   std::vector<GapCrop> row_track_;
   double row_end_x_m_ = 0.0;  // x_R of the row's last plant (dead reckoning)
+  // The robot's follow_row positions in R (dead reckoning, moved by every command): of the row
+  // being driven, and of each row driven to its end (leave_row). A bending row's next
+  // neighbour is one spacing from those paths; a straight window shifted off the last row on an
+  // arc is not, and crossed the row just driven, or the one before, again (issue 12).
+  struct PathPoint {
+    double x_m, y_m;
+  };
+  std::vector<PathPoint> driving_path_;
+  std::vector<std::vector<PathPoint>> driven_paths_;
   // The row's last plant before the gap extend_row_past_gap() bridged last (dead reckoning):
   // in exit_row the crops up to it, a gap behind the row end, no longer place the window.
   bool gap_bridged_ = false;
