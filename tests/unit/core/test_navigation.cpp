@@ -53,6 +53,40 @@ Detections row_detections(const CameraSetup& cam, std::vector<double> laterals_m
   return d;
 }
 
+/// A Navigation on scripted detections: a tick is update() with each camera seeing rows of
+/// crops at the given laterals, then a straight command (dead reckoning says no slip).
+struct ScriptedNav {
+  CameraSetup front, back;
+  Navigation nav;
+  double back_view_m;  // how far behind the robot the back camera's crops reach
+  double dt_s = 0.05;
+  int tick = 0;
+  ScriptedNav(const NavigationConfig& config, const CameraSetup& front_camera,
+              const CameraSetup& back_camera, double back_view = 1.2)
+      : front(front_camera),
+        back(back_camera),
+        nav(config, front_camera, back_camera),
+        back_view_m(back_view) {}
+  void step(std::vector<double> f, std::vector<double> b, double v_mps) {
+    nav.update(tick++ * dt_s, [&](CameraId id, Detections& out) {
+      out =
+          id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b, back_view_m);
+      return true;
+    });
+    nav.on_command(VelocityCommand{v_mps, 0.0}, dt_s);
+  }
+  /// Follows row 1 for 2 m, lets the front camera run past its end (exit_row), then drives on
+  /// empty frames to the planned halt, exit_overshoot_m past the last plant (an empty window
+  /// earlier is no longer taken for the row end: it may be a gap), where the window shifts.
+  void exit_to_next_row() {
+    for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);
+    for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);
+    REQUIRE(nav.state() == NavState::kExitRow);
+    for (int i = 0; i < 100 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
+    REQUIRE(nav.state() == NavState::kEnterRow);
+  }
+};
+
 struct Script {
   // Per tick: the laterals of the rows each camera sees (empty: nothing).
   std::map<int, std::vector<double>> front, back;
@@ -464,30 +498,16 @@ TEST_CASE("navigation: the next-row search counts progress along the row axis",
   const CameraSetup front = camera(false), back = camera(true);
   NavigationConfig config = test_config();  // enter_max_distance_m 1
   config.headland_max_m = 50.0;
-  Navigation nav(config, front, back);
-  const double dt = 0.05;
-  int tick = 0;
-  auto step = [&](std::vector<double> f, std::vector<double> b, double v_mps) {
-    nav.update(tick++ * dt, [&](CameraId id, Detections& out) {
-      out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b);
-      return true;
-    });
-    nav.on_command(VelocityCommand{v_mps, 0.0}, dt);
-  };
-  for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);  // following row 1
-  for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);     // front past the row end: exit_row
-  REQUIRE(nav.state() == NavState::kExitRow);
-  // The shift comes at the planned halt, exit_overshoot_m past the last plant (an empty
-  // window earlier is no longer taken for the row end: it may be a gap).
-  for (int i = 0; i < 100 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
-  REQUIRE(nav.state() == NavState::kEnterRow);
+  ScriptedNav run(config, front, back);
+  Navigation& nav = run.nav;
+  run.exit_to_next_row();
   // 1.5 m still forward (away from the next row, which lies behind): no progress.
-  for (int i = 0; i < 60; ++i) step({}, {}, 0.5);
+  for (int i = 0; i < 60; ++i) run.step({}, {}, 0.5);
   // 2 m backwards, towards it: 0.5 m beyond the shift point, still searching.
-  for (int i = 0; i < 80; ++i) step({}, {}, -0.5);
+  for (int i = 0; i < 80; ++i) run.step({}, {}, -0.5);
   CHECK(nav.state() == NavState::kEnterRow);
   // 0.6 m more: beyond enter_max_distance_m, the search gives up.
-  for (int i = 0; i < 24 && nav.state() != NavState::kDone; ++i) step({}, {}, -0.5);
+  for (int i = 0; i < 24 && nav.state() != NavState::kDone; ++i) run.step({}, {}, -0.5);
   CHECK(nav.state() == NavState::kDone);
   CHECK(nav.done_cause() == Navigation::DoneCause::kFieldDone);
 }
@@ -926,26 +946,12 @@ TEST_CASE(
   NavigationConfig config = test_config();
   config.s_curve_headland = true;
   config.headland_max_m = 50.0;
-  Navigation nav(config, front, back);
-  const double dt = 0.05;
-  int tick = 0;
-  auto step = [&](std::vector<double> f, std::vector<double> b, double v_mps) {
-    nav.update(tick++ * dt, [&](CameraId id, Detections& out) {
-      out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b);
-      return true;
-    });
-    nav.on_command(VelocityCommand{v_mps, 0.0}, dt);  // straight: dead reckoning says no slip
-  };
-  for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);  // following row 1
-  for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);     // front past the row end: exit_row
-  REQUIRE(nav.state() == NavState::kExitRow);
-  // The shift comes at the planned halt, exit_overshoot_m past the last plant (an empty
-  // window earlier is no longer taken for the row end: it may be a gap).
-  for (int i = 0; i < 100 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
-  REQUIRE(nav.state() == NavState::kEnterRow);
+  ScriptedNav run(config, front, back);
+  Navigation& nav = run.nav;
+  run.exit_to_next_row();
   CHECK(nav.window().offset_m == Approx(0.5).margin(0.01));  // dead reckoning alone
   // The robot slipped 8 cm towards the next row: the back camera sees the row left at -0.08.
-  step({}, {-0.08}, -0.5);
+  run.step({}, {-0.08}, -0.5);
   CHECK(nav.window().offset_m == Approx(0.42).margin(0.01));
   CHECK(nav.window().slope == Approx(0.0).margin(0.01));
 }
@@ -963,23 +969,11 @@ TEST_CASE("navigation: the reverse path's geometric entry keeps the dead-reckone
   config.exit_overshoot_m = 1.0;
   config.max_curvature_per_m = 2.5;
   config.headland_max_m = 50.0;
-  Navigation nav(config, front, back);
-  const double dt = 0.05;
-  int tick = 0;
-  auto step = [&](std::vector<double> f, std::vector<double> b, double v_mps) {
-    nav.update(tick++ * dt, [&](CameraId id, Detections& out) {
-      out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b);
-      return true;
-    });
-    nav.on_command(VelocityCommand{v_mps, 0.0}, dt);
-  };
-  for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);
-  for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);
-  REQUIRE(nav.state() == NavState::kExitRow);
-  for (int i = 0; i < 100 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
-  REQUIRE(nav.state() == NavState::kEnterRow);
+  ScriptedNav run(config, front, back);
+  Navigation& nav = run.nav;
+  run.exit_to_next_row();
   CHECK(nav.window().offset_m == Approx(0.5).margin(0.01));
-  step({}, {-0.08}, -0.5);  // crops one spacing back: not taken for the row left
+  run.step({}, {-0.08}, -0.5);  // crops one spacing back: not taken for the row left
   CHECK(nav.window().offset_m == Approx(0.5).margin(0.01));
   CHECK(nav.window().slope == Approx(0.0).margin(0.01));
 }
@@ -1000,24 +994,12 @@ TEST_CASE("navigation: the geometric entry moves a short window onto the row bes
     config.exit_overshoot_m = 1.0;
     config.max_curvature_per_m = 2.5;
     config.headland_max_m = 50.0;
-    Navigation nav(config, front, back);
-    const double dt = 0.05;
-    int tick = 0;
-    auto step = [&](std::vector<double> f, std::vector<double> b, double v_mps) {
-      nav.update(tick++ * dt, [&](CameraId id, Detections& out) {
-        out = id == CameraId::kFront ? row_detections(front, f) : row_detections(back, b, 3.0);
-        return true;
-      });
-      nav.on_command(VelocityCommand{v_mps, 0.0}, dt);
-    };
-    for (int i = 0; i < 40; ++i) step({0.0}, {0.0}, 0.5);
-    for (int i = 0; i < 10; ++i) step({}, {0.0}, 0.5);
-    REQUIRE(nav.state() == NavState::kExitRow);
-    for (int i = 0; i < 100 && nav.state() == NavState::kExitRow; ++i) step({}, {}, 0.5);
-    REQUIRE(nav.state() == NavState::kEnterRow);
+    ScriptedNav run(config, front, back, 3.0);
+    Navigation& nav = run.nav;
+    run.exit_to_next_row();
     REQUIRE(nav.window().offset_m == Approx(0.5).margin(0.01));
     // Driving the new way (backward), the back camera sees the next row 0.75 m to the left.
-    step({}, {0.75}, -0.5);
+    run.step({}, {0.75}, -0.5);
     INFO("geometric " << geometric);
     CHECK(nav.window().offset_m == Approx(geometric ? 0.75 : 0.5).margin(0.02));
   }
