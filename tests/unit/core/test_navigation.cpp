@@ -512,6 +512,52 @@ TEST_CASE("navigation: the next-row search counts progress along the row axis",
   CHECK(nav.done_cause() == Navigation::DoneCause::kFieldDone);
 }
 
+TEST_CASE(
+    "navigation: exit_row ends within exit_overshoot_m plus the view, whatever passes "
+    "for plants",
+    "[navigation][row_end]") {
+  // The deterministic form of the run loop's noise case: blobs that pass for plants now and
+  // then behind the robot (2 frames in 12, just behind it on the row's line) keep moving the
+  // dead-reckoned last plant along, so the planned halt past it never comes. The exit is
+  // bounded by its own travel, exit_overshoot_m plus the view, then the empty windows decide;
+  // before that bound an empty window is not the row end (it may be a gap).
+  const CameraSetup front = camera(false), back = camera(true);
+  NavigationConfig config = test_config();
+  config.s_curve_headland = false;
+  config.row_min_area_m2 = 0.0;  // the blobs pass for plants (no gap resume on them either)
+  config.exit_overshoot_m = 1.2;
+  ScriptedNav run(config, front, back);
+  Navigation& nav = run.nav;
+  for (int i = 0; i < 40; ++i) run.step({0.0}, {0.0}, 0.5);
+  int tick = 0;
+  for (; tick < 20 && nav.state() != NavState::kExitRow; ++tick) run.step({}, {0.0}, 0.5);
+  REQUIRE(nav.state() == NavState::kExitRow);
+  double near_x, far_x;  // the back camera's view along the row (as Navigation measures it)
+  {
+    Vec3 g;
+    REQUIRE(pixel_to_ground(back, back.intrinsics.cx_px, back.intrinsics.height_px - 1.0, g));
+    near_x = g.x;
+    REQUIRE((pixel_to_ground(back, back.intrinsics.cx_px, 0.0, g) ||
+             pixel_to_ground(back, back.intrinsics.cx_px, 0.3 * back.intrinsics.height_px, g)));
+    far_x = g.x;
+  }
+  const double bound_m = config.exit_overshoot_m + std::abs(far_x - near_x);
+  double exit_travel_m = 0.0;
+  for (int i = 0; i < 400 && nav.state() == NavState::kExitRow; ++i) {
+    // A blob on the row's line 0.2-0.4 m behind the robot: farther along than the last plant.
+    const bool blob = i % 12 < 2;
+    run.back_view_m = 0.4;
+    run.step({}, blob ? std::vector<double>{0.0} : std::vector<double>{}, 0.5);
+    exit_travel_m += 0.5 * run.dt_s;
+  }
+  INFO("exit_row travel " << exit_travel_m << " m, bound " << bound_m << " m");
+  REQUIRE(nav.state() == NavState::kEnterRow);
+  // Not before the bound (the empty windows of the first metres are not the end), and soon
+  // after it: the next run of empty_frames_to_switch empty frames.
+  CHECK(exit_travel_m >= bound_m - 0.5 * run.dt_s);  // the tick that entered exit_row
+  CHECK(exit_travel_m <= bound_m + 12 * 0.5 * run.dt_s);
+}
+
 TEST_CASE("navigation: the shift comes at the planned halt past the last plant",
           "[navigation][speed]") {
   // Scripted: the back camera keeps seeing the row (its view is long); the dead-reckoned last

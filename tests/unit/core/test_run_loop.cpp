@@ -350,7 +350,9 @@ TEST_CASE(
   // 2) kept moving the dead-reckoned last plant past the robot, so the planned halt never came:
   // the robot stayed in exit_row from the first row end until it left the field. The exit move
   // is bounded by its own travel (exit_overshoot_m 1.2 + the back view's ~0.8 m, at 0.5 m/s
-  // in the headland: about 4 s, then 5 empty frames).
+  // in the headland: about 4 s, then 5 empty frames). Which frames' noise passes is chaos (the
+  // noise seed decides); the deterministic form, blobs 2 frames in 12, is the navigation test
+  // of the same name.
   auto world = KinematicWorld::rows(3, 4.0, 0.5);
   world->noise_blobs_per_frame = 20;
   world->noise_rng.seed(7);
