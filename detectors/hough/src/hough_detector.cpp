@@ -93,6 +93,15 @@ struct HoughParams {
   double centre_weight_frac = 0.0;
   std::string centre_weight_fits = "all";  // which profile fits: all, or bottom (step 5c only)
   double profile_stop_px = 0.0;  // profile rounds end once no row moved more than this (0: all)
+  // Step 5f: a model whose coherence stays below this after the profile fit (nothing lies on
+  // its rows) is compared with the other starts, the half spacing and a finer spacing search
+  // (0: off).
+  double rescue_coherence = 0.15;
+  // Step 5c: the bottom part is halved while the model's rows leave its secant there by more
+  // than this many spacings (0: off).
+  double bottom_straight_max = 0.25;
+  double rescue_spacing_frac = 0.5;  // 5f: the finer search's smallest spacing, of min_spacing_frac
+  double rescue_margin = 1.5;        // 5f: a hypothesis replaces the model above this times its coherence
 
   template <class V>
   void visit(V& v) {
@@ -197,6 +206,18 @@ struct HoughParams {
             "(0: always profile_iterations rounds)");
     v.field("profile_runs", profile_runs,
             "profile fit: fit the mask runs below lattice_top_frac together with the profile");
+    v.field("rescue_coherence", rescue_coherence, Unit{""}, Range{0.0, 1.0},
+            "wrong-lattice rescue: when the profile-fitted model's coherence is below this, the "
+            "other starts, the half spacing and a finer spacing search are refitted too and the "
+            "most coherent is kept (0: off)");
+    v.field("bottom_straight_max", bottom_straight_max, Unit{""}, Range{0.0, 10.0},
+            "bottom lattice: its part of the height is halved (down to 0.1) while the model's "
+            "rows leave their secant there by more than this many spacings (0: off)");
+    v.field("rescue_spacing_frac", rescue_spacing_frac, Unit{""}, Range{0.1, 1.0},
+            "wrong-lattice rescue: the finer search's smallest spacing, of min_spacing_frac");
+    v.field("rescue_margin", rescue_margin, Unit{""}, Range{1.0, 100.0},
+            "wrong-lattice rescue: a hypothesis replaces the model when its coherence exceeds "
+            "this many times the model's");
   }
 };
 
@@ -362,6 +383,9 @@ class HoughDetector final : public Detector {
     if (static_cast<int>(maxima.size()) > starts) maxima.resize(static_cast<std::size_t>(starts));
 
     score_points_.clear();
+    start_pencils_.clear();
+    start_models_.clear();
+    spacing_floor_frac_ = p_.min_spacing_frac;
     bool have_lattice = false;
     double best_score = -std::numeric_limits<double>::infinity();
     Lattice best_model;
@@ -371,6 +395,7 @@ class HoughDetector final : public Detector {
       double alpha = -w + 3.0 * w * (cell % na) / (na - 1);
       double beta = p_.min_beta + (p_.max_beta - p_.min_beta) * (cell / na) / (nb - 1);
       refine_pencil(w, alpha, beta);
+      start_pencils_.emplace_back(alpha, beta);
       const std::vector<double> teeth = fine_teeth(w, alpha, beta);
       if (teeth.empty()) continue;
       if (p_.row_fit != "lattice") {
@@ -383,6 +408,7 @@ class HoughDetector final : public Detector {
       Lattice model;
       double score = 0.0;
       if (!fit_lattice_start(alpha, beta, teeth, spacing_px_, height, model, score)) continue;
+      start_models_.push_back(model);
       if (best_teeth.empty()) {  // the strongest pencil: the per-row fallback uses it
         best_a = alpha;
         best_b = beta;
@@ -586,7 +612,7 @@ class HoughDetector final : public Detector {
     if (!fit_lattice(lattice_points_, model, fit_options)) return false;
     // A spacing outside the searched range is not a row lattice.
     const double w = veg_width_;
-    if (model.d0 < 0.5 * p_.min_spacing_frac * w || model.d0 > 1.5 * p_.max_spacing_frac * w)
+    if (model.d0 < 0.5 * spacing_floor_frac_ * w || model.d0 > 1.5 * p_.max_spacing_frac * w)
       return false;
     score = 0.0;
     auto biweight = [](double z) { return std::abs(z) < 1.0 ? (1 - z * z) * (1 - z * z) : 0.0; };
@@ -632,6 +658,7 @@ class HoughDetector final : public Detector {
     if (p_.profile_fit) {
       refit_on_profile(model, height);
       if (p_.double_spacing_check) check_double_spacing(model, height);
+      if (p_.rescue_coherence > 0.0) rescue_lattice(model, width, height);
     }
     lattice_points(model, height, 1, lattice_points_);
     row_of_.assign(lattice_points_.size(), INT_MIN);
@@ -854,6 +881,51 @@ class HoughDetector final : public Detector {
     if (changed) model = chosen;
   }
 
+  // Step 5f. A lattice on which almost none of the index lies (CRBD `174`: thin seedling rows
+  // at 0.07 of the width, below the comb's smallest spacing, so every start is a wrong
+  // lattice, coherence 0.02) is compared with other hypotheses, each refitted on the profile
+  // (and its twice-spacing check) and scored by its coherence: the other starts' run fits,
+  // the model at half its spacing, and the starts' combs searched down to
+  // rescue_spacing_frac x min_spacing_frac. The most coherent replaces the model when it
+  // beats rescue_margin times the model's coherence. Only frames whose model is below
+  // rescue_coherence pay for it (a right lattice is well above).
+  void rescue_lattice(Lattice& model, int width, int height) {
+    ProfileOptions po;
+    LatticeFitOptions fo;
+    if (!profile_options(po, fo)) return;
+    auto coherence = [&](const Lattice& m) { return profile_reading(m, po, true).coherence; };
+    const double own = coherence(model);
+    if (!(own < p_.rescue_coherence)) return;
+    std::vector<Lattice> hypotheses = start_models_;
+    Lattice half = model;
+    half.d0 *= 0.5;
+    half.d1 *= 0.5;
+    half.d2 *= 0.5;
+    hypotheses.push_back(half);
+    const double w = width;
+    spacing_floor_frac_ = p_.rescue_spacing_frac * p_.min_spacing_frac;
+    for (const auto& [alpha, beta] : start_pencils_) {
+      const std::vector<double> teeth = fine_teeth(w, alpha, beta);
+      Lattice start;
+      double score = 0.0;
+      if (!teeth.empty() &&
+          fit_lattice_start(alpha, beta, teeth, spacing_px_, height, start, score))
+        hypotheses.push_back(start);
+    }
+    spacing_floor_frac_ = p_.min_spacing_frac;
+    double best = std::max(0.0, own) * p_.rescue_margin;
+    for (Lattice h : hypotheses) {
+      if (!(h.d0 >= 0.5 * p_.rescue_spacing_frac * p_.min_spacing_frac * w)) continue;
+      refit_on_profile(h, height);
+      if (p_.double_spacing_check) check_double_spacing(h, height);
+      const double score = coherence(h);
+      if (score > best) {
+        best = score;
+        model = h;
+      }
+    }
+  }
+
   // How well the index lies on the model's rows: the weighted sum of cos(2 pi r) over the
   // model's profile points and runs, r the residual in spacings.
   double in_phase(const Lattice& model, int height, const ProfileOptions& po, double v_to) {
@@ -872,12 +944,22 @@ class HoughDetector final : public Detector {
   // crossings there are not pulled by the far rows the cubic also has to follow. False (local
   // unset) when the fit fails.
   bool bottom_lattice(const Lattice& model, int height, Lattice& local) {
-    const double v_from = (1.0 - p_.tracked_bottom_frac) * height;
+    // The part must be straight enough for a straight lattice: where the model's rows leave
+    // its secant there by more than bottom_straight_max spacings (thin rows in a strong S,
+    // CRBD `174`: 0.6 over the bottom half), the straight fit settles between the rows and
+    // the renumbering below rounds the wrong way, so the part is halved until they do not.
+    double frac = p_.tracked_bottom_frac, v_from = (1.0 - frac) * height;
     // Start: the model's secant lattice over the bottom part (least-squares straight c and
     // linear d through its curves there). Its tangent at the bottom row alone can be a whole
     // spacing off at the top of that part when the rows curve strongly (an S), and the fit
     // then numbers the rows one off.
     local = secant_lattice(model, v_from, height - 1.0);
+    while (p_.bottom_straight_max > 0.0 && frac > 0.1 &&
+           secant_deviation(model, local, v_from, height - 1.0) > p_.bottom_straight_max) {
+      frac *= 0.5;
+      v_from = (1.0 - frac) * height;
+      local = secant_lattice(model, v_from, height - 1.0);
+    }
     ProfileOptions po;
     LatticeFitOptions fo;
     if (!profile_options(po, fo)) return false;
@@ -893,6 +975,16 @@ class HoughDetector final : public Detector {
     local.c0 += shift * local.d0;
     local.c1 += shift * local.d1;
     return true;
+  }
+
+  // The most the common row c(v) of `model` leaves that of `line` over the image rows
+  // v_from..v_to, in the model's spacings.
+  static double secant_deviation(const Lattice& model, const Lattice& line, double v_from,
+                                 double v_to) {
+    double worst = 0.0;
+    for (double v = std::ceil(v_from); v <= v_to; v += 1.0)
+      worst = std::max(worst, std::abs(line.c_at(v) - model.c_at(v)) / model.d_at(v));
+    return worst;
   }
 
   // The straight lattice (c linear, d linear in t) nearest `model` in least squares over the
@@ -1147,7 +1239,7 @@ class HoughDetector final : public Detector {
     const std::vector<double>& h = smooth_;
     const int n = static_cast<int>(h.size());
     const double bin = hist_.bin;
-    const int lag_min = std::max(2, static_cast<int>(std::floor(p_.min_spacing_frac * w / bin)));
+    const int lag_min = std::max(2, static_cast<int>(std::floor(spacing_floor_frac_ * w / bin)));
     const int lag_max = std::min(n - 1, static_cast<int>(std::ceil(p_.max_spacing_frac * w / bin)));
     // Autocorrelation over the part of the histogram near the frame, on a copy smoothed at
     // half the smallest spacing: a wide or weedy row has several sub-peaks, which must not
@@ -1282,6 +1374,9 @@ class HoughDetector final : public Detector {
   std::vector<double> smooth_, acf_input_;
   double lo_ = 0.0, span_ = 1.0;
   double spacing_px_ = 1.0;
+  double spacing_floor_frac_ = 0.1;  // comb_teeth's smallest spacing (rescue: finer)
+  std::vector<std::pair<double, double>> start_pencils_;  // refined (alpha, beta) of each start
+  std::vector<Lattice> start_models_;                     // each start's run fit
 };
 
 }  // namespace

@@ -428,3 +428,69 @@ TEST_CASE("hough ends the profile rounds once the rows settle", "[hough]") {
   CHECK(same(stopped, one));
   CHECK_FALSE(same(ten, one));  // the rounds do move the rows, so the stop is what ended them
 }
+
+// Thin rows at 0.07 of the width (as CRBD `174`, 21 px at 320): below the comb's smallest
+// spacing (min_spacing_frac 0.1), so every start is a wrong lattice on which almost none of
+// the index lies. The wrong-lattice rescue (rescue_coherence) also searches the starts' combs
+// down to half that spacing and keeps the most coherent lattice.
+TEST_CASE("hough finds rows finer than the comb's smallest spacing", "[hough]") {
+  test::SyntheticField field;
+  field.bottom_spacing_px = 45.0;  // 0.07 of 640
+  field.centre_row_u_px = 330.0;
+  field.rows_each_side = 12;
+  field.plant_radius_bottom_px = 4.0;
+  field.plant_step_frac = 0.03;
+  const cv::Mat img = field.render();
+  auto spacing_and_error = [&](const std::vector<Override>& sets, double& error_px) {
+    Detections out;
+    make("hough", sets)->detect(view(img, PixelFormat::kBgr8), {}, out);
+    error_px = 1e9;
+    if (out.tracked_row < 0 || out.rows.size() < 2) return 0.0;
+    const std::size_t t = static_cast<std::size_t>(out.tracked_row);
+    const std::size_t n = t + 1 < out.rows.size() ? t + 1 : t - 1;
+    const double v_b = field.height_px - 1.0;
+    error_px = std::abs(row_u(out.rows[t], v_b) - field.centre_row_u_px);
+    return std::abs(row_u(out.rows[n], v_b) - row_u(out.rows[t], v_b));
+  };
+  double error_px = 0.0, old_error_px = 0.0;
+  const double spacing = spacing_and_error({}, error_px);
+  const double old_spacing = spacing_and_error({{"rescue_coherence", "0"}}, old_error_px);
+  INFO("spacing " << spacing << " px (without the rescue " << old_spacing << "), tracked "
+                  << error_px << " px off (" << old_error_px << ")");
+  CHECK(spacing == Approx(field.bottom_spacing_px).epsilon(0.1));
+  CHECK(error_px < 5.0);
+  CHECK(std::abs(old_spacing - field.bottom_spacing_px) > 0.2 * field.bottom_spacing_px);
+}
+
+// CRBD 174 (development): thin seedling rows in a strong S at 21 px spacing. Every start of
+// the comb is a wrong lattice (coherence 0.06, its rows leaning off the side of the frame);
+// the rescue's finer comb finds the spacing (coherence 0.23). Over the bottom half the rows
+// then still curve by 0.6 spacings away from a straight line, so the straight bottom lattice
+// (step 5c) settled half a spacing beside the rows; its part is halved until the rows are
+// straight there (bottom_straight_max). Ground truth (crop_row_174.crp, bottom row): rows at
+// 159.5 + 6.1 + k 21.2, so 165.6 is tracked.
+TEST_CASE("hough finds thin S-curved rows at a fine spacing (CRBD 174)", "[hough]") {
+  const std::string path =
+      std::string(CROPNAV_SHARED_DATA_DIR) + "/real_rows/crbd/images/crop_row_174.jpg";
+  const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
+  REQUIRE(!img.empty());
+  auto tracked_bottom = [&](const std::vector<Override>& sets, double& spacing) {
+    Detections out;
+    make("hough", sets)->detect(view(img, PixelFormat::kBgr8), {}, out);
+    spacing = 0.0;
+    if (out.tracked_row < 0 || out.rows.size() < 2) return -1e9;
+    const std::size_t t = static_cast<std::size_t>(out.tracked_row);
+    const std::size_t n = t + 1 < out.rows.size() ? t + 1 : t - 1;
+    spacing = std::abs(row_u(out.rows[n], 239) - row_u(out.rows[t], 239));
+    return row_u(out.rows[t], 239);
+  };
+  double spacing = 0.0;
+  CHECK(tracked_bottom({}, spacing) == Approx(165.6).margin(3.0));
+  CHECK(spacing == Approx(21.2).margin(2.0));
+  // Without the rescue: the wrong lattice (spacing and tracked row far off).
+  const double old_u = tracked_bottom({{"rescue_coherence", "0"}}, spacing);
+  CHECK((std::abs(old_u - 165.6) > 5.0 || std::abs(spacing - 21.2) > 5.0));
+  // With the rescue but the bottom lattice over the whole bottom half: about half a spacing
+  // off.
+  CHECK(std::abs(tracked_bottom({{"bottom_straight_max", "0"}}, spacing) - 165.6) > 5.0);
+}
