@@ -101,7 +101,8 @@ struct HoughParams {
   // than this many spacings (0: off).
   double bottom_straight_max = 0.25;
   double rescue_spacing_frac = 0.5;  // 5f: the finer search's smallest spacing, of min_spacing_frac
-  double rescue_margin = 1.5;        // 5f: a hypothesis replaces the model above this times its coherence
+  double rescue_margin = 1.5;  // 5f: a hypothesis replaces the model above this times its coherence
+  int rescue_refits = 2;  // 5f: only the hypotheses most coherent before their refit are refitted
 
   template <class V>
   void visit(V& v) {
@@ -215,6 +216,9 @@ struct HoughParams {
             "rows leave their secant there by more than this many spacings (0: off)");
     v.field("rescue_spacing_frac", rescue_spacing_frac, Unit{""}, Range{0.1, 1.0},
             "wrong-lattice rescue: the finer search's smallest spacing, of min_spacing_frac");
+    v.field("rescue_refits", rescue_refits, Unit{""}, Range{1, 100},
+            "wrong-lattice rescue: only this many hypotheses, the most coherent before their "
+            "refit, are refitted on the profile");
     v.field("rescue_margin", rescue_margin, Unit{""}, Range{1.0, 100.0},
             "wrong-lattice rescue: a hypothesis replaces the model when its coherence exceeds "
             "this many times the model's");
@@ -913,9 +917,19 @@ class HoughDetector final : public Detector {
         hypotheses.push_back(start);
     }
     spacing_floor_frac_ = p_.min_spacing_frac;
+    // The profile refits cost most: only the rescue_refits hypotheses most coherent as they
+    // stand are refitted.
+    std::vector<std::pair<double, std::size_t>> ranked;
+    for (std::size_t i = 0; i < hypotheses.size(); ++i)
+      if (hypotheses[i].d0 >= 0.5 * p_.rescue_spacing_frac * p_.min_spacing_frac * w)
+        ranked.emplace_back(coherence(hypotheses[i]), i);
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [](const auto& l, const auto& r) { return l.first > r.first; });
+    if (static_cast<int>(ranked.size()) > p_.rescue_refits)
+      ranked.resize(static_cast<std::size_t>(p_.rescue_refits));
     double best = std::max(0.0, own) * p_.rescue_margin;
-    for (Lattice h : hypotheses) {
-      if (!(h.d0 >= 0.5 * p_.rescue_spacing_frac * p_.min_spacing_frac * w)) continue;
+    for (const auto& entry : ranked) {
+      Lattice h = hypotheses[entry.second];
       refit_on_profile(h, height);
       if (p_.double_spacing_check) check_double_spacing(h, height);
       const double score = coherence(h);
