@@ -8,6 +8,15 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+// GCC 12 warns inside its own AVX-512 headers (their "undefined" vector placeholders) when
+// the intrinsics are inlined into a target("avx512f") function: a known false positive.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <immintrin.h>
+#pragma GCC diagnostic pop
+#define CROPNAV_HOUGH_AVX512 1  // a run-time dispatched AVX-512 path (lattice sums)
+#endif
 
 namespace cropnav::hough {
 
@@ -65,6 +74,62 @@ struct FitScratch {
   std::vector<int> idx, k;            // ... its point and row
 };
 thread_local FitScratch fit_scratch;
+
+#if defined(CROPNAV_HOUGH_AVX512)
+bool has_avx512() {
+  static const bool yes = __builtin_cpu_supports("avx512f");
+  return yes;
+}
+
+// The normal equations' sums of accumulate (below) with one AVX-512 register per row of A^T A
+// (lane b of row a: the sum of w f[a] f[b]) and one for A^T b (lane a), so the 49 sums stay in
+// registers instead of being loaded and stored per point. Every lane computes the scalar
+// loop's products, (w f[a]) f[b] and (w f[a]) target, and adds them in the same point order
+// from the same +0 start, with separate multiplies and adds (no FMA: the file is compiled with
+// -ffp-contract=off), so the sums are bit-identical to the scalar loop's. The lanes the scalar
+// loop does not sum (b >= kLast, a or b = 5 without kS) are not copied out.
+template <bool kS, bool kQ>
+__attribute__((target("avx512f"))) int sum_normal_avx512(const FitScratch& s, std::size_t near,
+                                                         const Lattice& m, Mat& ata, Vec& atb,
+                                                         double& used_weight) {
+  constexpr int kLast = kQ ? 7 : (kS ? 6 : 5);
+  __m512d row[kLast];
+  for (int a = 0; a < kLast; ++a) row[a] = _mm512_setzero_pd();
+  __m512d rhs = _mm512_setzero_pd();
+  int used = 0;
+  for (std::size_t j = 0; j < near; ++j) {
+    if (s.bw[j] > 1.0) continue;
+    const double w = s.wt[j], bw = s.bw[j];
+    const std::size_t i = static_cast<std::size_t>(s.idx[j]);
+    const double t = s.t[i];
+    const int k = s.k[j];
+    const double target_px = s.u[i] - (kS ? 0.0 : m.c3 * t * t * t) - (kQ ? 0.0 : k * m.d2 * t * t);
+    const double f[kN] = {
+        1.0, t, static_cast<double>(k), k * t, t * t, kS ? t * t * t : 0.0, kQ ? k * t * t : 0.0};
+    const __m512d fv = _mm512_set_pd(0.0, f[6], f[5], f[4], f[3], f[2], f[1], f[0]);
+    const __m512d wf = _mm512_mul_pd(_mm512_set1_pd(w), fv);  // lane a: w f[a]
+#pragma GCC unroll 7
+    for (int a = 0; a < kLast; ++a) {
+      if (!kS && a == 5) continue;
+      row[a] = _mm512_add_pd(row[a], _mm512_mul_pd(_mm512_set1_pd(w * f[a]), fv));
+    }
+    rhs = _mm512_add_pd(rhs, _mm512_mul_pd(wf, _mm512_set1_pd(target_px)));
+    ++used;
+    used_weight += s.weight[i] * bw;
+  }
+  alignas(64) double lanes[8];
+  for (int a = 0; a < kLast; ++a) {
+    if (!kS && a == 5) continue;
+    _mm512_store_pd(lanes, row[a]);
+    for (int b = 0; b < kLast; ++b)
+      if (kS || b != 5) ata[a][b] += lanes[b];
+  }
+  _mm512_store_pd(lanes, rhs);
+  for (int a = 0; a < kLast; ++a)
+    if (kS || a != 5) atb[a] += lanes[a];
+  return used;
+}
+#endif
 
 // One reweighted least-squares pass of fit_lattice. kS, kQ: the S term c3 and the spacing
 // curvature d2 are fitted; without them their features are 0, so their rows and columns of the
@@ -130,6 +195,9 @@ int accumulate(FitScratch& s, const Lattice& m, const LatticeFitOptions& options
       wt[j] = in ? w : 0.0;
     }
   }
+#if defined(CROPNAV_HOUGH_AVX512)
+  if (has_avx512()) return sum_normal_avx512<kS, kQ>(s, near, m, ata, atb, used_weight);
+#endif
   int used = 0;
   for (std::size_t j = 0; j < near; ++j) {
     if (s.bw[j] > 1.0) continue;
@@ -307,6 +375,75 @@ bool unwrap_lattice_phase(const std::vector<LatticePoint>& points, Lattice& mode
 
 namespace {
 
+constexpr int kPhases = 512;  // profile phase table steps over one spacing (see for_each_window)
+
+#if defined(CROPNAV_HOUGH_AVX512)
+// One image row of for_each_window, the pixels x0, x0 + col_step, ... up to x1 (col_step 1 or
+// 2): for each pixel above the lower level (g > 0), in order, its clipped index g, its phase
+// step and its window k (floor(f + 0.5)), computed as the scalar loop does (the same double
+// operations, 8 lanes at a time) and packed into g_out, phase_out, k_out. Returns the count.
+// Pixels at or below the level add nothing to any sum, so skipping them here is exact.
+__attribute__((target("avx512f"))) int scan_row_avx512(const std::uint8_t* row, int x0, int x1,
+                                                       int col_step, int lo, int span, double c,
+                                                       double inv_d, int* g_out, int* phase_out,
+                                                       int* k_out) {
+  int n = 0;
+  auto scalar = [&](int x) {
+    const int g = std::min(static_cast<int>(row[x]) - lo, span);
+    if (g <= 0) return;
+    const double f = (x - c) * inv_d;
+    const double kf = std::floor(f + 0.5);
+    g_out[n] = g;
+    phase_out[n] = std::clamp(static_cast<int>((f - kf + 0.5) * kPhases + 0.5), 0, kPhases);
+    k_out[n] = static_cast<int>(kf);
+    ++n;
+  };
+  const __m512i lane =
+      _mm512_mullo_epi32(_mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0),
+                         _mm512_set1_epi32(col_step));
+  const __m512i lo_v = _mm512_set1_epi32(lo), span_v = _mm512_set1_epi32(span);
+  const __m512d c_v = _mm512_set1_pd(c), inv_v = _mm512_set1_pd(inv_d);
+  const __m512d half = _mm512_set1_pd(0.5), steps = _mm512_set1_pd(kPhases);
+  const __m256i zero8 = _mm256_setzero_si256(), top8 = _mm256_set1_epi32(kPhases);
+  int x = x0;
+  // 16 pixels a block; the last byte read (x + 15 col_step + col_step - 1) stays <= x1.
+  for (; x + 16 * col_step - 1 <= x1; x += 16 * col_step) {
+    __m512i bytes;
+    if (col_step == 1) {
+      bytes = _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)));
+    } else {  // the even bytes of 32
+      bytes = _mm512_and_si512(
+          _mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + x))),
+          _mm512_set1_epi32(0xFF));
+    }
+    const __m512i g = _mm512_min_epi32(_mm512_sub_epi32(bytes, lo_v), span_v);
+    const __mmask16 above = _mm512_cmpgt_epi32_mask(g, _mm512_setzero_si512());
+    if (!above) continue;
+    const __m512i xs = _mm512_add_epi32(_mm512_set1_epi32(x), lane);
+    __m256i phase[2], k[2];
+    for (int h = 0; h < 2; ++h) {
+      const __m512d xd =
+          _mm512_cvtepi32_pd(h ? _mm512_extracti64x4_epi64(xs, 1) : _mm512_castsi512_si256(xs));
+      const __m512d f = _mm512_mul_pd(_mm512_sub_pd(xd, c_v), inv_v);
+      const __m512d kf =
+          _mm512_roundscale_pd(_mm512_add_pd(f, half), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+      const __m512d ph =
+          _mm512_add_pd(_mm512_mul_pd(_mm512_add_pd(_mm512_sub_pd(f, kf), half), steps), half);
+      phase[h] = _mm256_min_epi32(_mm256_max_epi32(_mm512_cvttpd_epi32(ph), zero8), top8);
+      k[h] = _mm512_cvttpd_epi32(kf);
+    }
+    const __m512i phase16 = _mm512_inserti64x4(_mm512_castsi256_si512(phase[0]), phase[1], 1);
+    const __m512i k16 = _mm512_inserti64x4(_mm512_castsi256_si512(k[0]), k[1], 1);
+    _mm512_mask_compressstoreu_epi32(g_out + n, above, g);
+    _mm512_mask_compressstoreu_epi32(phase_out + n, above, phase16);
+    _mm512_mask_compressstoreu_epi32(k_out + n, above, k16);
+    n += __builtin_popcount(static_cast<unsigned>(above));
+  }
+  for (; x <= x1; x += col_step) scalar(x);
+  return n;
+}
+#endif
+
 // Per image row of `model` (every row_step-th) and per row k whose one-spacing window lies
 // inside the image: the clipped index's mass and its first Fourier coefficient at the model's
 // row frequency, phase 0 at u_k (re: in phase with the row, im: a quarter spacing right).
@@ -317,7 +454,6 @@ void for_each_window(const std::uint8_t* image, int cols, int rows, std::size_t 
   if (image == nullptr || cols < 4 || rows < 1 || !(scale > 0.0)) return;
   // Phase lookup: cos and sin of 2 pi f for f in [-0.5, 0.5] in kPhases steps (1/512 of a
   // spacing: below a pixel at every spacing CRBD shows, where 64 steps were 1.6 px at 100 px).
-  constexpr int kPhases = 512;
   static const auto table = [] {
     std::array<std::array<double, 2>, kPhases + 1> t{};
     for (int i = 0; i <= kPhases; ++i) {
@@ -328,6 +464,7 @@ void for_each_window(const std::uint8_t* image, int cols, int rows, std::size_t 
   }();
   const int span = std::max(1, options.level_hi - options.level_lo);
   std::vector<double> mass, re, im;
+  std::vector<int> scan_g, scan_phase, scan_k;  // scan_row_avx512's packed pixels of a row
   const int col_step = std::max(1, options.col_step);
   for (int y = 0; y < rows; y += std::max(1, options.row_step)) {
     const double v = (y + 0.5) * scale - 0.5;
@@ -352,10 +489,23 @@ void for_each_window(const std::uint8_t* image, int cols, int rows, std::size_t 
       // An integer sum: any order gives the same; the constant strides let it vectorise.
       long sum = 0;
       const int count = x1 >= x0 ? (x1 - x0) / col_step + 1 : 0;
-      if (col_step == 1) {
-        for (int x = x0; x <= x1; ++x) sum += row[x];
-      } else if (col_step == 2) {
-        for (int x = x0; x <= x1; x += 2) sum += row[x];
+      if (col_step == 1 || col_step == 2) {
+        int x = x0;
+#if defined(__SSE2__)
+        // 16 bytes a step (psadbw: the sums of two groups of 8 against 0); col_step 2 keeps
+        // the even bytes (x - x0 stays even).
+        const __m128i keep =
+            col_step == 1 ? _mm_set1_epi8(static_cast<char>(0xFF)) : _mm_set1_epi16(0x00FF);
+        __m128i acc = _mm_setzero_si128();
+        for (; x + 15 <= x1; x += 16) {
+          const __m128i bytes = _mm_and_si128(
+              _mm_loadu_si128(reinterpret_cast<const __m128i*>(row + static_cast<std::size_t>(x))),
+              keep);
+          acc = _mm_add_epi64(acc, _mm_sad_epu8(bytes, _mm_setzero_si128()));
+        }
+        sum += _mm_cvtsi128_si64(acc) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(acc, acc));
+#endif
+        for (; x <= x1; x += col_step) sum += row[x];
       } else {
         for (int x = x0; x <= x1; x += col_step) sum += row[x];
       }
@@ -395,6 +545,37 @@ void for_each_window(const std::uint8_t* image, int cols, int rows, std::size_t 
       im_sum += g * table[static_cast<std::size_t>(phase)][1];
     };
     int x = x0;
+#if defined(CROPNAV_HOUGH_AVX512)
+    if ((col_step == 1 || col_step == 2) && has_avx512()) {
+      // The pixels above the level, packed, then summed per window in order, as add() does.
+      const std::size_t most = static_cast<std::size_t>(std::max(0, x1 - x0) / col_step + 1);
+      if (scan_g.size() < most) {
+        scan_g.resize(most);
+        scan_phase.resize(most);
+        scan_k.resize(most);
+      }
+      const int count = scan_row_avx512(row, x0, x1, col_step, lo, span, c, inv_d, scan_g.data(),
+                                        scan_phase.data(), scan_k.data());
+      int k_now = INT_MIN;
+      for (int e = 0; e < count; ++e) {
+        const int k = scan_k[static_cast<std::size_t>(e)];
+        if (k != k_now) {
+          store();
+          m_sum = re_sum = im_sum = 0.0;
+          k_now = k;
+          in_range = k >= k_lo && k <= k_hi;
+          i = static_cast<std::size_t>(k - k_lo);
+        }
+        if (!in_range) continue;
+        const int g = scan_g[static_cast<std::size_t>(e)];
+        const std::size_t phase = static_cast<std::size_t>(scan_phase[static_cast<std::size_t>(e)]);
+        m_sum += g;
+        re_sum += g * table[phase][0];
+        im_sum += g * table[phase][1];
+      }
+      x = x1 + 1;  // done
+    }
+#endif
 #if defined(__SSE2__)
     // Most pixels of a row are soil (at or below lo): 16 of them are tested at once and only
     // those above lo visited, in the same order as the plain loop below.
