@@ -1272,13 +1272,50 @@ class HoughDetector final : public Detector {
     const std::vector<double>& g = acf_input_;
     const double mean = std::accumulate(g.begin(), g.end(), 0.0) / std::max(1, m);
     std::vector<double> ac(static_cast<std::size_t>(std::max(lag_max + 1, 1)), 0.0);
+    // The deviations once (each is the same subtraction wherever the sums below use it).
+    centred_.resize(static_cast<std::size_t>(m));
+    for (int i = 0; i < m; ++i) centred_[i] = g[i] - mean;
+    const double* gc = centred_.data();
     double ac0 = 0.0;
-    for (int i = 0; i < m; ++i) ac0 += (g[i] - mean) * (g[i] - mean);
+    for (int i = 0; i < m; ++i) ac0 += gc[i] * gc[i];
     int best_lag = -1;
     double best_ac = 0.0;
-    for (int lag = lag_min; lag <= std::min(lag_max, m - 1); ++lag) {
+    const int lag_top = std::min(lag_max, m - 1);
+    for (int lag = lag_min; lag <= lag_top; ++lag) {
+      // Four lags at once, each summed over i in its own order (four independent chains).
+      if (lag + 3 <= lag_top) {
+        double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+        const int n3 = m - lag - 3;  // i + lag + 3 < m: all four lags have the term
+        int i = 0;
+        for (; i < n3; ++i) {
+          s0 += gc[i] * gc[i + lag];
+          s1 += gc[i] * gc[i + lag + 1];
+          s2 += gc[i] * gc[i + lag + 2];
+          s3 += gc[i] * gc[i + lag + 3];
+        }
+        for (; i + lag + 2 < m; ++i) {
+          s0 += gc[i] * gc[i + lag];
+          s1 += gc[i] * gc[i + lag + 1];
+          s2 += gc[i] * gc[i + lag + 2];
+        }
+        for (; i + lag + 1 < m; ++i) {
+          s0 += gc[i] * gc[i + lag];
+          s1 += gc[i] * gc[i + lag + 1];
+        }
+        for (; i + lag < m; ++i) s0 += gc[i] * gc[i + lag];
+        const double sums[4] = {s0, s1, s2, s3};
+        for (int q = 0; q < 4; ++q) {
+          ac[lag + q] = sums[q];
+          if (sums[q] > best_ac) {
+            best_ac = sums[q];
+            best_lag = lag + q;
+          }
+        }
+        lag += 3;
+        continue;
+      }
       double s = 0.0;
-      for (int i = 0; i + lag < m; ++i) s += (g[i] - mean) * (g[i + lag] - mean);
+      for (int i = 0; i + lag < m; ++i) s += gc[i] * gc[i + lag];
       ac[lag] = s;
       if (s > best_ac) {
         best_ac = s;
@@ -1385,7 +1422,7 @@ class HoughDetector final : public Detector {
   int veg_width_ = 0;
   std::vector<int> row_of_;
   Histogram hist_;
-  std::vector<double> smooth_, acf_input_;
+  std::vector<double> smooth_, acf_input_, centred_;
   double lo_ = 0.0, span_ = 1.0;
   double spacing_px_ = 1.0;
   double spacing_floor_frac_ = 0.1;  // comb_teeth's smallest spacing (rescue: finer)

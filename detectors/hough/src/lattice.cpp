@@ -131,6 +131,95 @@ __attribute__((target("avx512f"))) int sum_normal_avx512(const FitScratch& s, st
 }
 #endif
 
+#if defined(CROPNAV_HOUGH_AVX512)
+// accumulate's first three stages (below: spacing and position of every point, the points near
+// a row packed in order, their biweight) 8 points at a time: the same double operations lane
+// by lane (compares that keep NaN where the scalar tests do), so every value is bit-identical.
+// Returns the number of points near a row.
+__attribute__((target("avx512f"))) std::size_t near_points_avx512(FitScratch& s, const Lattice& m,
+                                                                  const LatticeFitOptions& o) {
+  const std::size_t n = s.u.size();
+  const double* t = s.t.data();
+  const double* u = s.u.data();
+  const double* weight = s.weight.data();
+  const __m512d d0 = _mm512_set1_pd(m.d0), d1 = _mm512_set1_pd(m.d1), d2 = _mm512_set1_pd(m.d2);
+  const __m512d c0 = _mm512_set1_pd(m.c0), c1 = _mm512_set1_pd(m.c1), c2 = _mm512_set1_pd(m.c2),
+                c3 = _mm512_set1_pd(m.c3);
+  const __m512d half = _mm512_set1_pd(0.5), min_d = _mm512_set1_pd(o.min_spacing_px),
+                inlier = _mm512_set1_pd(o.inlier_frac), k_lo = _mm512_set1_pd(-1e6),
+                k_hi = _mm512_set1_pd(1e6);
+  const __m256i lane = _mm256_set_epi32(7, 6, 5, 4, 3, 2, 1, 0);
+  std::size_t near = 0, i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m512d ti = _mm512_loadu_pd(t + i);
+    const __m512d di =
+        _mm512_add_pd(d0, _mm512_mul_pd(_mm512_add_pd(d1, _mm512_mul_pd(d2, ti)), ti));
+    const __m512d ci = _mm512_add_pd(
+        c0,
+        _mm512_mul_pd(
+            _mm512_add_pd(c1, _mm512_mul_pd(_mm512_add_pd(c2, _mm512_mul_pd(c3, ti)), ti)), ti));
+    const __m512d x = _mm512_div_pd(_mm512_sub_pd(_mm512_loadu_pd(u + i), ci), di);
+    const __m512d kf =
+        _mm512_roundscale_pd(_mm512_add_pd(x, half), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+    const __m512d r = _mm512_sub_pd(x, kf);
+    // Kept: d > min_spacing_px (false for NaN) and !(|r| > inlier_frac) (true for NaN).
+    const __mmask8 keep = _mm512_cmp_pd_mask(di, min_d, _CMP_GT_OQ) &
+                          _mm512_cmp_pd_mask(_mm512_abs_pd(r), inlier, _CMP_NGT_UQ);
+    if (!keep) continue;
+    // std::clamp(kf, -1e6, 1e6): kf < lo ? lo : (hi < kf ? hi : kf).
+    __m512d kc = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(kf, k_lo, _CMP_LT_OQ), kf, k_lo);
+    kc = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(k_hi, kf, _CMP_LT_OQ), kc, k_hi);
+    const __m256i idx = _mm256_add_epi32(_mm256_set1_epi32(static_cast<int>(i)), lane);
+    _mm512_mask_compressstoreu_epi32(s.idx.data() + near, keep, _mm512_castsi256_si512(idx));
+    _mm512_mask_compressstoreu_epi32(s.k.data() + near, keep,
+                                     _mm512_castsi256_si512(_mm512_cvttpd_epi32(kc)));
+    _mm512_mask_compressstoreu_pd(s.r.data() + near, keep, r);
+    _mm512_mask_compressstoreu_pd(s.dd.data() + near, keep, di);
+    _mm512_mask_compressstoreu_pd(s.wt.data() + near, keep, _mm512_loadu_pd(weight + i));
+    near += static_cast<std::size_t>(__builtin_popcount(keep));
+  }
+  for (; i < n; ++i) {  // the scalar stages' code
+    const double ti = t[i];
+    const double di = m.d0 + (m.d1 + m.d2 * ti) * ti;
+    const double ci = m.c0 + (m.c1 + (m.c2 + m.c3 * ti) * ti) * ti;
+    const double xi = (u[i] - ci) / di;
+    if (!(di > o.min_spacing_px)) continue;
+    const double kf = std::floor(xi + 0.5);
+    const double r = xi - kf;
+    if (std::abs(r) > o.inlier_frac) continue;
+    s.idx[near] = static_cast<int>(i);
+    s.k[near] = static_cast<int>(std::clamp(kf, -1e6, 1e6));
+    s.r[near] = r;
+    s.dd[near] = di;
+    s.wt[near] = weight[i];
+    ++near;
+  }
+  const __m512d tukey = _mm512_set1_pd(o.tukey_frac), one = _mm512_set1_pd(1.0),
+                two = _mm512_set1_pd(2.0);
+  std::size_t j = 0;
+  for (; j + 8 <= near; j += 8) {
+    const __m512d z = _mm512_div_pd(_mm512_loadu_pd(s.r.data() + j), tukey);
+    const __m512d q = _mm512_sub_pd(one, _mm512_mul_pd(z, z));
+    const __m512d b = _mm512_mul_pd(q, q);
+    const __m512d dd = _mm512_loadu_pd(s.dd.data() + j);
+    const __m512d w =
+        _mm512_div_pd(_mm512_mul_pd(_mm512_loadu_pd(s.wt.data() + j), b), _mm512_mul_pd(dd, dd));
+    const __mmask8 in = _mm512_cmp_pd_mask(_mm512_abs_pd(z), one, _CMP_NGE_UQ);
+    _mm512_storeu_pd(s.bw.data() + j, _mm512_mask_blend_pd(in, two, b));
+    _mm512_storeu_pd(s.wt.data() + j, _mm512_maskz_mov_pd(in, w));
+  }
+  for (; j < near; ++j) {
+    const double z = s.r[j] / o.tukey_frac;
+    const double b = (1.0 - z * z) * (1.0 - z * z);
+    const double w = s.wt[j] * b / (s.dd[j] * s.dd[j]);
+    const bool in = !(std::abs(z) >= 1.0);
+    s.bw[j] = in ? b : 2.0;
+    s.wt[j] = in ? w : 0.0;
+  }
+  return near;
+}
+#endif
+
 // One reweighted least-squares pass of fit_lattice. kS, kQ: the S term c3 and the spacing
 // curvature d2 are fitted; without them their features are 0, so their rows and columns of the
 // normal equations stay exactly 0 and are not summed (the speed of the starts' fits).
@@ -150,6 +239,12 @@ int accumulate(FitScratch& s, const Lattice& m, const LatticeFitOptions& options
   s.bw.resize(n);
   s.idx.resize(n);
   s.k.resize(n);
+#if defined(CROPNAV_HOUGH_AVX512)
+  if (has_avx512()) {
+    const std::size_t near = near_points_avx512(s, m, options);
+    return sum_normal_avx512<kS, kQ>(s, near, m, ata, atb, used_weight);
+  }
+#endif
   {
     const double* t = s.t.data();
     const double* u = s.u.data();
@@ -195,9 +290,6 @@ int accumulate(FitScratch& s, const Lattice& m, const LatticeFitOptions& options
       wt[j] = in ? w : 0.0;
     }
   }
-#if defined(CROPNAV_HOUGH_AVX512)
-  if (has_avx512()) return sum_normal_avx512<kS, kQ>(s, near, m, ata, atb, used_weight);
-#endif
   int used = 0;
   for (std::size_t j = 0; j < near; ++j) {
     if (s.bw[j] > 1.0) continue;
