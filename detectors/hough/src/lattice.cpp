@@ -22,6 +22,15 @@ namespace cropnav::hough {
 
 namespace {
 
+bool simd_enabled = true;  // set_lattice_simd
+
+#if defined(CROPNAV_HOUGH_AVX512)
+bool has_avx512() {
+  static const bool cpu = __builtin_cpu_supports("avx512f");
+  return cpu && simd_enabled;
+}
+#endif
+
 constexpr int kN = 7;  // c0, c1, d0, d1, c2, c3, d2
 using Vec = std::array<double, kN>;
 using Mat = std::array<Vec, kN>;
@@ -53,6 +62,16 @@ bool solve(Mat a, Vec b, Vec& x) {
 
 }  // namespace
 
+void set_lattice_simd(bool enabled) { simd_enabled = enabled; }
+
+bool lattice_simd_active() {
+#if defined(CROPNAV_HOUGH_AVX512)
+  return has_avx512();
+#else
+  return false;
+#endif
+}
+
 int Lattice::nearest(double u_px, double v_px, double& residual) const {
   const double d = d_at(v_px);
   const double x = (u_px - c_at(v_px)) / d;
@@ -76,10 +95,6 @@ struct FitScratch {
 thread_local FitScratch fit_scratch;
 
 #if defined(CROPNAV_HOUGH_AVX512)
-bool has_avx512() {
-  static const bool yes = __builtin_cpu_supports("avx512f");
-  return yes;
-}
 
 // The normal equations' sums of accumulate (below) with one AVX-512 register per row of A^T A
 // (lane b of row a: the sum of w f[a] f[b]) and one for A^T b (lane a), so the 49 sums stay in

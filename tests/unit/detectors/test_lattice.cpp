@@ -407,26 +407,31 @@ TEST_CASE("lattice fit: the specialised passes give the reference fit bit for bi
   start.d0 *= 1.03;
   start.c3 = 4.0;  // held at their start values when not fitted
   start.d2 = -3.0;
-  for (const bool s_bend : {false, true})
-    for (const bool d_quad : {false, true})
-      for (const double bend_prior : {0.0, 0.01}) {
-        cropnav::hough::LatticeFitOptions fo;
-        fo.s_bend = s_bend;
-        fo.d_quad = d_quad;
-        fo.bend_prior = bend_prior;
-        Lattice fast = start, slow = start;
-        const bool ok_fast = fit_lattice(pts, fast, fo);
-        const bool ok_slow = reference_fit(pts, slow, fo);
-        CAPTURE(s_bend, d_quad, bend_prior);
-        REQUIRE(ok_fast == ok_slow);
-        CHECK(fast.c0 == slow.c0);
-        CHECK(fast.c1 == slow.c1);
-        CHECK(fast.c2 == slow.c2);
-        CHECK(fast.c3 == slow.c3);
-        CHECK(fast.d0 == slow.d0);
-        CHECK(fast.d1 == slow.d1);
-        CHECK(fast.d2 == slow.d2);
-      }
+  // Both the AVX-512 passes (where the CPU has them) and the portable ones.
+  if (!cropnav::hough::lattice_simd_active()) WARN("no AVX-512 here: portable passes only");
+  for (const bool simd : {true, false})
+    for (const bool s_bend : {false, true})
+      for (const bool d_quad : {false, true})
+        for (const double bend_prior : {0.0, 0.01}) {
+          cropnav::hough::LatticeFitOptions fo;
+          fo.s_bend = s_bend;
+          fo.d_quad = d_quad;
+          fo.bend_prior = bend_prior;
+          Lattice fast = start, slow = start;
+          cropnav::hough::set_lattice_simd(simd);
+          const bool ok_fast = fit_lattice(pts, fast, fo);
+          cropnav::hough::set_lattice_simd(true);
+          const bool ok_slow = reference_fit(pts, slow, fo);
+          CAPTURE(simd, s_bend, d_quad, bend_prior);
+          REQUIRE(ok_fast == ok_slow);
+          CHECK(fast.c0 == slow.c0);
+          CHECK(fast.c1 == slow.c1);
+          CHECK(fast.c2 == slow.c2);
+          CHECK(fast.c3 == slow.c3);
+          CHECK(fast.d0 == slow.d0);
+          CHECK(fast.d1 == slow.d1);
+          CHECK(fast.d2 == slow.d2);
+        }
 }
 
 // The detector reads the points and the coherence of a model in one pass.
@@ -526,27 +531,31 @@ TEST_CASE("profile points: the fast row scan reads the reference points bit for 
   std::mt19937 rng(5);
   std::uniform_int_distribution<int> pick(0, 320 * 240 - 1), code(0, 255);
   for (int i = 0; i < 3000; ++i) img[static_cast<std::size_t>(pick(rng))] = code(rng);
-  for (const int col_step : {1, 2, 3})
-    for (const double row_mean : {0.0, 1.0})
-      for (const int level_lo : {-5, 100, 200, 255}) {
-        cropnav::hough::ProfileOptions po;
-        po.level_lo = level_lo;
-        po.level_hi = level_lo + 40;
-        po.col_step = col_step;
-        po.row_step = 1 + col_step % 2;
-        po.row_mean_frac = row_mean;
-        Lattice m = t;
-        m.c0 += 3.3;  // windows not centred on the rows
-        std::vector<LatticePoint> fast;
-        cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, m, po, fast);
-        const std::vector<LatticePoint> slow = reference_profile(img, 320, 240, 1.0, m, po);
-        CAPTURE(col_step, row_mean, level_lo);
-        REQUIRE(fast.size() == slow.size());
-        if (level_lo == 100) CHECK(!fast.empty());  // the rows stand out of the soil
-        for (std::size_t i = 0; i < fast.size(); ++i) {
-          CHECK(fast[i].u_px == slow[i].u_px);
-          CHECK(fast[i].v_px == slow[i].v_px);
-          CHECK(fast[i].weight == slow[i].weight);
+  if (!cropnav::hough::lattice_simd_active()) WARN("no AVX-512 here: portable scan only");
+  for (const bool simd : {true, false})
+    for (const int col_step : {1, 2, 3})
+      for (const double row_mean : {0.0, 1.0})
+        for (const int level_lo : {-5, 100, 200, 255}) {
+          cropnav::hough::ProfileOptions po;
+          po.level_lo = level_lo;
+          po.level_hi = level_lo + 40;
+          po.col_step = col_step;
+          po.row_step = 1 + col_step % 2;
+          po.row_mean_frac = row_mean;
+          Lattice m = t;
+          m.c0 += 3.3;  // windows not centred on the rows
+          std::vector<LatticePoint> fast;
+          cropnav::hough::set_lattice_simd(simd);
+          cropnav::hough::profile_points(img.data(), 320, 240, 320, 1.0, m, po, fast);
+          cropnav::hough::set_lattice_simd(true);
+          const std::vector<LatticePoint> slow = reference_profile(img, 320, 240, 1.0, m, po);
+          CAPTURE(simd, col_step, row_mean, level_lo);
+          REQUIRE(fast.size() == slow.size());
+          if (level_lo == 100) CHECK(!fast.empty());  // the rows stand out of the soil
+          for (std::size_t i = 0; i < fast.size(); ++i) {
+            CHECK(fast[i].u_px == slow[i].u_px);
+            CHECK(fast[i].v_px == slow[i].v_px);
+            CHECK(fast[i].weight == slow[i].weight);
+          }
         }
-      }
 }

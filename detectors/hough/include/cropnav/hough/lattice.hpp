@@ -109,6 +109,13 @@ struct UnwrapOptions {
 bool unwrap_lattice_phase(const std::vector<LatticePoint>& points, Lattice& model,
                           const UnwrapOptions& options = {});
 
+/// The AVX-512 paths of fit_lattice and profile_points (x86-64, chosen at run time where the CPU
+/// has AVX-512F) give bit-identical results to the portable code; false here keeps the portable
+/// code (the tests compare both). Default: true. Not for use while another thread fits.
+void set_lattice_simd(bool enabled);
+/// Whether the AVX-512 paths are in use (enabled and the CPU has them).
+bool lattice_simd_active();
+
 /// Refines `model` in place on `points`. False (model unchanged) when fewer than 3 points are
 /// usable or the refined model is degenerate (spacing below min_spacing_px at a point).
 /// `row_of` (optional): per point the row index it joined, or INT_MIN for an outlier.
