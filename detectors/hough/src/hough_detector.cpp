@@ -312,21 +312,26 @@ class HoughDetector final : public Detector {
         linear_[j] = {p.u * s - (lo_ / bin + 0.5), p.t * s};
       }
     }
-    touched_.clear();
+    // touched_ holds a slot per vote (no growth checks in the loop); `count` are used.
+    if (touched_.size() < votes_.size()) touched_.resize(votes_.size());
+    int* touched = touched_.data();
+    double* bins = sparse_.data();
+    std::size_t count = 0;
+    const double top = n - 1.0;
     for (std::size_t j = 0; j < votes_.size(); ++j) {
-      const Vote& p = votes_[j];
       const double x = linear_[j].first - alpha * linear_[j].second;
-      if (!(x >= 0.0) || x >= n - 1.0) continue;
+      if (!(x >= 0.0) || x >= top) continue;
       const int i = static_cast<int>(x);
-      const double f = x - i;
-      sparse_[i] += p.w * (1.0 - f);
-      sparse_[i + 1] += p.w * f;
-      touched_.push_back(i);
+      const double f = x - i, w = votes_[j].w;
+      bins[i] += w * (1.0 - f);
+      bins[i + 1] += w * f;
+      touched[count++] = i;
     }
     double e = 0.0;
-    for (int i : touched_) {
-      e += sparse_[i] * sparse_[i] + sparse_[i + 1] * sparse_[i + 1];
-      sparse_[i] = sparse_[i + 1] = 0.0;
+    for (std::size_t q = 0; q < count; ++q) {
+      const int i = touched[q];
+      e += bins[i] * bins[i] + bins[i + 1] * bins[i + 1];
+      bins[i] = bins[i + 1] = 0.0;
     }
     return e;
   }
