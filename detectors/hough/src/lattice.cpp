@@ -485,8 +485,8 @@ namespace {
 constexpr int kPhases = 512;  // profile phase table steps over one spacing (see for_each_window)
 
 #if defined(CROPNAV_HOUGH_AVX512)
-// One image row of for_each_window, the pixels x0, x0 + col_step, ... up to x1 (col_step 1 or
-// 2): for each pixel above the lower level (g > 0), in order, its clipped index g, its phase
+// One image row of for_each_window, the pixels x0, x0 + col_step, ... up to x1 (col_step 1, 2
+// or 4): for each pixel above the lower level (g > 0), in order, its clipped index g, its phase
 // step and its window k (floor(f + 0.5)), computed as the scalar loop does (the same double
 // operations, 8 lanes at a time) and packed into g_out, phase_out, k_out. Returns the count.
 // Pixels at or below the level add nothing to any sum, so skipping them here is exact.
@@ -518,10 +518,12 @@ __attribute__((target("avx512f"))) int scan_row_avx512(const std::uint8_t* row, 
     __m512i bytes;
     if (col_step == 1) {
       bytes = _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)));
-    } else {  // the even bytes of 32
+    } else if (col_step == 2) {  // the even bytes of 32
       bytes = _mm512_and_si512(
           _mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + x))),
           _mm512_set1_epi32(0xFF));
+    } else {  // every 4th byte of 64
+      bytes = _mm512_and_si512(_mm512_loadu_si512(row + x), _mm512_set1_epi32(0xFF));
     }
     const __m512i g = _mm512_min_epi32(_mm512_sub_epi32(bytes, lo_v), span_v);
     const __mmask16 above = _mm512_cmpgt_epi32_mask(g, _mm512_setzero_si512());
@@ -653,7 +655,7 @@ void for_each_window(const std::uint8_t* image, int cols, int rows, std::size_t 
     };
     int x = x0;
 #if defined(CROPNAV_HOUGH_AVX512)
-    if ((col_step == 1 || col_step == 2) && has_avx512()) {
+    if ((col_step == 1 || col_step == 2 || col_step == 4) && has_avx512()) {
       // The pixels above the level, packed, then summed per window in order, as add() does.
       const std::size_t most = static_cast<std::size_t>(std::max(0, x1 - x0) / col_step + 1);
       if (scan_g.size() < most) {

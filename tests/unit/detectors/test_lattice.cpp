@@ -533,7 +533,7 @@ TEST_CASE("profile points: the fast row scan reads the reference points bit for 
   for (int i = 0; i < 3000; ++i) img[static_cast<std::size_t>(pick(rng))] = code(rng);
   if (!cropnav::hough::lattice_simd_active()) WARN("no AVX-512 here: portable scan only");
   for (const bool simd : {true, false})
-    for (const int col_step : {1, 2, 3})
+    for (const int col_step : {1, 2, 3, 4})
       for (const double row_mean : {0.0, 1.0})
         for (const int level_lo : {-5, 100, 200, 255}) {
           cropnav::hough::ProfileOptions po;
