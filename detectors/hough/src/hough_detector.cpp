@@ -312,21 +312,26 @@ class HoughDetector final : public Detector {
         linear_[j] = {p.u * s - (lo_ / bin + 0.5), p.t * s};
       }
     }
-    touched_.clear();
+    // touched_ holds a slot per vote (no growth checks in the loop); `count` are used.
+    if (touched_.size() < votes_.size()) touched_.resize(votes_.size());
+    int* touched = touched_.data();
+    double* bins = sparse_.data();
+    std::size_t count = 0;
+    const double top = n - 1.0;
     for (std::size_t j = 0; j < votes_.size(); ++j) {
-      const Vote& p = votes_[j];
       const double x = linear_[j].first - alpha * linear_[j].second;
-      if (!(x >= 0.0) || x >= n - 1.0) continue;
+      if (!(x >= 0.0) || x >= top) continue;
       const int i = static_cast<int>(x);
-      const double f = x - i;
-      sparse_[i] += p.w * (1.0 - f);
-      sparse_[i + 1] += p.w * f;
-      touched_.push_back(i);
+      const double f = x - i, w = votes_[j].w;
+      bins[i] += w * (1.0 - f);
+      bins[i + 1] += w * f;
+      touched[count++] = i;
     }
     double e = 0.0;
-    for (int i : touched_) {
-      e += sparse_[i] * sparse_[i] + sparse_[i + 1] * sparse_[i + 1];
-      sparse_[i] = sparse_[i + 1] = 0.0;
+    for (std::size_t q = 0; q < count; ++q) {
+      const int i = touched[q];
+      e += bins[i] * bins[i] + bins[i + 1] * bins[i + 1];
+      bins[i] = bins[i + 1] = 0.0;
     }
     return e;
   }
@@ -1272,13 +1277,50 @@ class HoughDetector final : public Detector {
     const std::vector<double>& g = acf_input_;
     const double mean = std::accumulate(g.begin(), g.end(), 0.0) / std::max(1, m);
     std::vector<double> ac(static_cast<std::size_t>(std::max(lag_max + 1, 1)), 0.0);
+    // The deviations once (each is the same subtraction wherever the sums below use it).
+    centred_.resize(static_cast<std::size_t>(m));
+    for (int i = 0; i < m; ++i) centred_[i] = g[i] - mean;
+    const double* gc = centred_.data();
     double ac0 = 0.0;
-    for (int i = 0; i < m; ++i) ac0 += (g[i] - mean) * (g[i] - mean);
+    for (int i = 0; i < m; ++i) ac0 += gc[i] * gc[i];
     int best_lag = -1;
     double best_ac = 0.0;
-    for (int lag = lag_min; lag <= std::min(lag_max, m - 1); ++lag) {
+    const int lag_top = std::min(lag_max, m - 1);
+    for (int lag = lag_min; lag <= lag_top; ++lag) {
+      // Four lags at once, each summed over i in its own order (four independent chains).
+      if (lag + 3 <= lag_top) {
+        double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+        const int n3 = m - lag - 3;  // i + lag + 3 < m: all four lags have the term
+        int i = 0;
+        for (; i < n3; ++i) {
+          s0 += gc[i] * gc[i + lag];
+          s1 += gc[i] * gc[i + lag + 1];
+          s2 += gc[i] * gc[i + lag + 2];
+          s3 += gc[i] * gc[i + lag + 3];
+        }
+        for (; i + lag + 2 < m; ++i) {
+          s0 += gc[i] * gc[i + lag];
+          s1 += gc[i] * gc[i + lag + 1];
+          s2 += gc[i] * gc[i + lag + 2];
+        }
+        for (; i + lag + 1 < m; ++i) {
+          s0 += gc[i] * gc[i + lag];
+          s1 += gc[i] * gc[i + lag + 1];
+        }
+        for (; i + lag < m; ++i) s0 += gc[i] * gc[i + lag];
+        const double sums[4] = {s0, s1, s2, s3};
+        for (int q = 0; q < 4; ++q) {
+          ac[lag + q] = sums[q];
+          if (sums[q] > best_ac) {
+            best_ac = sums[q];
+            best_lag = lag + q;
+          }
+        }
+        lag += 3;
+        continue;
+      }
       double s = 0.0;
-      for (int i = 0; i + lag < m; ++i) s += (g[i] - mean) * (g[i + lag] - mean);
+      for (int i = 0; i + lag < m; ++i) s += gc[i] * gc[i + lag];
       ac[lag] = s;
       if (s > best_ac) {
         best_ac = s;
@@ -1385,7 +1427,7 @@ class HoughDetector final : public Detector {
   int veg_width_ = 0;
   std::vector<int> row_of_;
   Histogram hist_;
-  std::vector<double> smooth_, acf_input_;
+  std::vector<double> smooth_, acf_input_, centred_;
   double lo_ = 0.0, span_ = 1.0;
   double spacing_px_ = 1.0;
   double spacing_floor_frac_ = 0.1;  // comb_teeth's smallest spacing (rescue: finer)
