@@ -1,7 +1,7 @@
 # The stress suite on the curved field: every condition of worlds/stress/ at the issue's
 # limit on the S-shaped 4-row field (field 3's S, worlds/stress/curved_field.yaml), Husky. The
 # straight field, both robots and the levels beyond the limits are in stress_*.yaml.
-seeds: [0]
+seeds: [0, 1, 2]
 run_time_limit_s: 900
 set:
   world.field.shape: s_shape

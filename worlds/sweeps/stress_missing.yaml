@@ -2,7 +2,7 @@
 # Part of the stress suite (worlds/stress/README.md): the straight 4-row stress field, both
 # robots, the issue's limit and beyond it.
 scenario: ../stress/missing_plants.yaml
-seeds: [0]
+seeds: [0, 1, 2]
 run_time_limit_s: 900
 grid:
   robot.plugin: [husky, bonnbot]

@@ -5,7 +5,7 @@
 # faster.
 # Part of the stress suite (worlds/stress/README.md): the straight 4-row stress field.
 scenario: ../stress/speed.yaml
-seeds: [0]
+seeds: [0, 1, 2]
 run_time_limit_s: 900
 set:
   navigation.forward_speed_mps: 1.25
