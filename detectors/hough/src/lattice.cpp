@@ -94,6 +94,19 @@ struct FitScratch {
 };
 thread_local FitScratch fit_scratch;
 
+// Point j near a row (j < near): its features f (the columns of A, kN of them; without the S
+// term its feature is 0, c3 and d2 keep their start values, see fit_lattice) and its target
+// (u less the fixed terms). One definition for the portable and the AVX-512 sums, which must
+// see the same values.
+template <bool kS, bool kQ>
+inline double point_features(const FitScratch& s, std::size_t j, const Lattice& m, Vec& f) {
+  const std::size_t i = static_cast<std::size_t>(s.idx[j]);
+  const double t = s.t[i];
+  const int k = s.k[j];
+  f = {1.0, t, static_cast<double>(k), k * t, t * t, kS ? t * t * t : 0.0, kQ ? k * t * t : 0.0};
+  return s.u[i] - (kS ? 0.0 : m.c3 * t * t * t) - (kQ ? 0.0 : k * m.d2 * t * t);
+}
+
 #if defined(CROPNAV_HOUGH_AVX512)
 
 // The normal equations' sums of accumulate (below) with one AVX-512 register per row of A^T A
@@ -116,11 +129,8 @@ __attribute__((target("avx512f"))) int sum_normal_avx512(const FitScratch& s, st
     if (s.bw[j] > 1.0) continue;
     const double w = s.wt[j], bw = s.bw[j];
     const std::size_t i = static_cast<std::size_t>(s.idx[j]);
-    const double t = s.t[i];
-    const int k = s.k[j];
-    const double target_px = s.u[i] - (kS ? 0.0 : m.c3 * t * t * t) - (kQ ? 0.0 : k * m.d2 * t * t);
-    const double f[kN] = {
-        1.0, t, static_cast<double>(k), k * t, t * t, kS ? t * t * t : 0.0, kQ ? k * t * t : 0.0};
+    Vec f;
+    const double target_px = point_features<kS, kQ>(s, j, m, f);
     const __m512d fv = _mm512_set_pd(0.0, f[6], f[5], f[4], f[3], f[2], f[1], f[0]);
     const __m512d wf = _mm512_mul_pd(_mm512_set1_pd(w), fv);  // lane a: w f[a]
 #pragma GCC unroll 7
@@ -310,13 +320,8 @@ int accumulate(FitScratch& s, const Lattice& m, const LatticeFitOptions& options
     if (s.bw[j] > 1.0) continue;
     const double w = s.wt[j], bw = s.bw[j];
     const std::size_t i = static_cast<std::size_t>(s.idx[j]);
-    const double t = s.t[i];
-    const int k = s.k[j];
-    const double target_px = s.u[i] - (kS ? 0.0 : m.c3 * t * t * t) - (kQ ? 0.0 : k * m.d2 * t * t);
-    // Without the S term (the spacing curvature) its feature is 0 (c3, d2 keep their start
-    // values, see fit_lattice).
-    const Vec f{
-        1.0, t, static_cast<double>(k), k * t, t * t, kS ? t * t * t : 0.0, kQ ? k * t * t : 0.0};
+    Vec f;
+    const double target_px = point_features<kS, kQ>(s, j, m, f);
     for (int a = 0; a < kLast; ++a) {
       if (!kS && a == 5) continue;
       const double wa = w * f[a];
