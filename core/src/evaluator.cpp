@@ -78,6 +78,10 @@ PolylineDistance distance_to_polyline(const std::vector<double>& xs, const std::
 
 namespace {
 
+// A follow_row segment shorter than this is an entry's touch (the window empty again, the
+// row entered anew), not a traversal: it neither counts nor marks its row as followed.
+constexpr double kDrivenAgainMinM = 1.0;
+
 double polyline_length(const GroundTruthRow& row) {
   double total = 0.0;
   for (size_t i = 0; i + 1 < row.x_m.size(); ++i)
@@ -303,6 +307,29 @@ RunMetrics evaluate_run(const GroundTruth& truth, const RunRecord& record,
     m.std_dist_cm = 100.0 * std::sqrt(std::max(0.0, sum2 / m.distance_samples - mean * mean));
   }
 
+  // Rows driven again: a segment reached through a row change (exit_row, then enter_row, since
+  // the segment before) on a row an earlier segment followed, each at least kDrivenAgainMinM
+  // of path. A gap resumed (exit_row back to follow_row) or a row entered again after an empty
+  // window (no exit_row) is the same traversal, not a second one.
+  std::vector<bool> followed(truth.rows.size(), false);
+  for (size_t k = 0; k < segments.size(); ++k) {
+    const Segment& seg = segments[k];
+    if (seg.row < 0) continue;
+    bool exited = false, row_change = false;
+    for (size_t i = k > 0 ? segments[k - 1].end : 0; i < seg.begin; ++i) {
+      if (samples[i].state == NavState::kExitRow) exited = true;
+      if (exited && samples[i].state == NavState::kEnterRow) row_change = true;
+    }
+    double length_m = 0.0;
+    for (size_t i = seg.begin; i + 1 < seg.end; ++i)
+      if (has_pose(samples[i]) && has_pose(samples[i + 1]))
+        length_m +=
+            std::hypot(samples[i + 1].x_m - samples[i].x_m, samples[i + 1].y_m - samples[i].y_m);
+    if (length_m < kDrivenAgainMinM) continue;
+    if (row_change && followed[seg.row]) ++m.rows_driven_again;
+    followed[seg.row] = true;
+  }
+
   // Maneuvering space: between a follow segment and the next, how far the robot went past the
   // end line of the row it left (along the row's outward tangent at that end).
   for (size_t k = 0; k + 1 < segments.size(); ++k) {
@@ -366,6 +393,8 @@ const std::vector<MetricSpec> kSchema = {
      SummaryRow::kWithTruth, CROPNAV_REAL(missed_crops_per_row)},
     {"maneuver_space_m", "maneuvering space", "m", MetricType::kReal, 2, true, false,
      SummaryRow::kWithTruth, CROPNAV_REAL(maneuver_space_m)},
+    {"rows_driven_again", "rows driven again", "", MetricType::kCount, 0, true, false,
+     SummaryRow::kWhenNonZero, CROPNAV_COUNT(rows_driven_again)},
     {"omega_rms_radps", "RMS yaw rate while following", "rad/s", MetricType::kReal, 3, true, false,
      SummaryRow::kAlways, CROPNAV_REAL(omega_rms_radps)},
     {"omega_jerk_rms_radps2", "RMS yaw-rate change while following", "rad/s²", MetricType::kReal, 3,

@@ -76,6 +76,50 @@ TEST_CASE("evaluator: a clean two-row run", "[evaluator]") {
   CHECK(m.sim_time_s == Approx(0.02 * (rec.samples.size() - 1)).epsilon(1e-9));
 }
 
+TEST_CASE("evaluator: a row driven again after a row change is counted, a gap resumed is not",
+          "[evaluator]") {
+  // Issue 12's stress runs: after row 0 the robot drove row 0 back as "row 2", then row 1; every
+  // row visited, so only this count tells. Path: row 0 out, the headland, row 0 back.
+  RunRecord again = start_at(0.0, 0.01);
+  leg(again, 10.0, 0.01, NavState::kFollowRow);
+  leg(again, 11.0, 0.01, NavState::kExitRow);
+  leg(again, 10.0, 0.05, NavState::kEnterRow);
+  leg(again, 0.0, 0.02, NavState::kFollowRow);  // row 0 again
+  leg(again, -1.0, 0.02, NavState::kExitRow);
+  leg(again, 0.0, 0.49, NavState::kEnterRow);
+  leg(again, 10.0, 0.49, NavState::kFollowRow);  // row 1
+  const RunMetrics m = evaluate_run(two_rows(), again);
+  CHECK(m.rows_visited == 2);
+  CHECK(m.rows_driven_again == 1);
+  CHECK(metrics_to_json(m).find("\"rows_driven_again\": 1,") != std::string::npos);
+
+  // The same row with a gap resumed (exit_row back into follow_row) and a row entered anew
+  // after an empty window (follow_row, enter_row, follow_row): one traversal, nothing counted.
+  RunRecord once = start_at(0.0, 0.01);
+  leg(once, 4.0, 0.01, NavState::kFollowRow);
+  leg(once, 4.5, 0.01, NavState::kExitRow);
+  leg(once, 7.0, 0.01, NavState::kFollowRow);
+  leg(once, 7.2, 0.02, NavState::kEnterRow);
+  leg(once, 10.0, 0.01, NavState::kFollowRow);
+  leg(once, 11.0, 0.01, NavState::kExitRow);
+  leg(once, 10.0, 0.49, NavState::kEnterRow);
+  leg(once, 0.0, 0.49, NavState::kFollowRow);
+  CHECK(evaluate_run(two_rows(), once).rows_driven_again == 0);
+
+  // A touch of the row just left (under 1 m of follow_row before the window empties) is the
+  // entry's, not a second traversal.
+  RunRecord touch = start_at(0.0, 0.01);
+  leg(touch, 10.0, 0.01, NavState::kFollowRow);
+  leg(touch, 11.0, 0.01, NavState::kExitRow);
+  leg(touch, 10.0, 0.03, NavState::kEnterRow);
+  leg(touch, 9.5, 0.03, NavState::kFollowRow);  // 0.5 m on row 0
+  leg(touch, 9.2, 0.49, NavState::kEnterRow);
+  leg(touch, 0.0, 0.49, NavState::kFollowRow);
+  const RunMetrics t = evaluate_run(two_rows(), touch);
+  CHECK(t.rows_driven_again == 0);
+  CHECK(t.rows_visited == 2);
+}
+
 TEST_CASE("evaluator: half a row missed, and distances of a weaving path", "[evaluator]") {
   RunRecord rec = start_at(0.0, 0.02);
   leg(rec, 10.0, -0.02, NavState::kFollowRow);  // crosses the row: |d| from 2 cm to 0 to 2 cm
@@ -161,14 +205,28 @@ TEST_CASE("evaluator: metrics.json has exactly the schema's keys, in its order",
   for (auto it = std::sregex_iterator(json.begin(), json.end(), key_re);
        it != std::sregex_iterator(); ++it)
     keys.push_back((*it)[1]);
-  const std::vector<std::string> expected = {
-      "completed",        "stop_reason",        "stop_code",
-      "rows_total",       "rows_visited",       "visited_pct",
-      "mean_dist_cm",     "std_dist_cm",        "missed_crops_per_row",
-      "maneuver_space_m", "omega_rms_radps",    "omega_jerk_rms_radps2",
-      "path_length_m",    "sim_time_s",         "wall_time_s",
-      "real_time_factor", "commands_sanitized", "ticks_without_control",
-      "stale_frames",     "missing_frames",     "ticks_without_frame"};
+  const std::vector<std::string> expected = {"completed",
+                                             "stop_reason",
+                                             "stop_code",
+                                             "rows_total",
+                                             "rows_visited",
+                                             "visited_pct",
+                                             "mean_dist_cm",
+                                             "std_dist_cm",
+                                             "missed_crops_per_row",
+                                             "maneuver_space_m",
+                                             "rows_driven_again",
+                                             "omega_rms_radps",
+                                             "omega_jerk_rms_radps2",
+                                             "path_length_m",
+                                             "sim_time_s",
+                                             "wall_time_s",
+                                             "real_time_factor",
+                                             "commands_sanitized",
+                                             "ticks_without_control",
+                                             "stale_frames",
+                                             "missing_frames",
+                                             "ticks_without_frame"};
   CHECK(keys == expected);
   std::vector<std::string> schema_keys;
   for (const MetricSpec& spec : run_metric_schema()) schema_keys.push_back(spec.key);

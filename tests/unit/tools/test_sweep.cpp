@@ -192,11 +192,11 @@ TEST_CASE("tools: sweep aggregation: means over seeds per setting, every schema 
 
   const auto aggregate = tools::parse_csv(tools::aggregate_csv(spec, groups));
   REQUIRE(aggregate.size() == 3);
-  CHECK(aggregate[0] == std::vector<std::string>{"group", "nav.mode", "runs", "failed",
-                                                 "completed_pct", "visited_pct", "mean_dist_cm",
-                                                 "std_dist_cm", "missed_crops_per_row",
-                                                 "maneuver_space_m", "omega_rms_radps",
-                                                 "omega_jerk_rms_radps2", "real_time_factor"});
+  CHECK(aggregate[0] ==
+        std::vector<std::string>{"group", "nav.mode", "runs", "failed", "completed_pct",
+                                 "visited_pct", "mean_dist_cm", "std_dist_cm",
+                                 "missed_crops_per_row", "maneuver_space_m", "rows_driven_again",
+                                 "omega_rms_radps", "omega_jerk_rms_radps2", "real_time_factor"});
   CHECK(aggregate[1][4] == "50");  // completed_pct
   CHECK(aggregate[1][5] == "75");
   CHECK(aggregate[2][5] == "50");

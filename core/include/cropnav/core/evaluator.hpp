@@ -37,6 +37,10 @@ struct RunMetrics {
   double std_dist_cm = 0.0;
   double missed_crops_per_row = 0.0;
   double maneuver_space_m = 0.0;  // mean over row changes of the travel past the row end
+  // Row changes that led onto a row an earlier follow_row segment had followed (segments of
+  // 1 m or more; evaluator.cpp): rows_visited counts a row driven twice once, so a run
+  // that drives row 1 again and skips none still reads "all rows" (issue 12's stress runs).
+  int rows_driven_again = 0;
   // Smoothness of the yaw-rate command over follow_row ticks (no ground truth needed).
   double omega_rms_radps = 0.0;        // RMS of the commanded ω
   double omega_jerk_rms_radps2 = 0.0;  // RMS of dω/dt between consecutive follow_row ticks
@@ -98,9 +102,9 @@ struct MetricSpec {
 
 /// Every metrics.json key, in file order: completed, stop_reason, stop_code, rows_total,
 /// rows_visited, visited_pct, mean_dist_cm, std_dist_cm, missed_crops_per_row,
-/// maneuver_space_m, omega_rms_radps, omega_jerk_rms_radps2, path_length_m, sim_time_s,
-/// wall_time_s, real_time_factor, commands_sanitized, ticks_without_control, stale_frames,
-/// missing_frames, ticks_without_frame.
+/// maneuver_space_m, rows_driven_again, omega_rms_radps, omega_jerk_rms_radps2, path_length_m,
+/// sim_time_s, wall_time_s, real_time_factor, commands_sanitized, ticks_without_control,
+/// stale_frames, missing_frames, ticks_without_frame.
 const std::vector<MetricSpec>& run_metric_schema();
 
 /// The schema entry of `key`, or nullptr.
