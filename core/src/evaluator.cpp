@@ -311,12 +311,13 @@ RunMetrics evaluate_run(const GroundTruth& truth, const RunRecord& record,
   // the segment before) on a row an earlier segment followed, each at least kDrivenAgainMinM
   // of path. A gap resumed (exit_row back to follow_row) or a row entered again after an empty
   // window (no exit_row) is the same traversal, not a second one.
+  // The states since the last traversal count (an entry's touch in between does not end it).
   std::vector<bool> followed(truth.rows.size(), false);
-  for (size_t k = 0; k < segments.size(); ++k) {
-    const Segment& seg = segments[k];
+  size_t since = 0;
+  for (const Segment& seg : segments) {
     if (seg.row < 0) continue;
     bool exited = false, row_change = false;
-    for (size_t i = k > 0 ? segments[k - 1].end : 0; i < seg.begin; ++i) {
+    for (size_t i = since; i < seg.begin; ++i) {
       if (samples[i].state == NavState::kExitRow) exited = true;
       if (exited && samples[i].state == NavState::kEnterRow) row_change = true;
     }
@@ -328,6 +329,7 @@ RunMetrics evaluate_run(const GroundTruth& truth, const RunRecord& record,
     if (length_m < kDrivenAgainMinM) continue;
     if (row_change && followed[seg.row]) ++m.rows_driven_again;
     followed[seg.row] = true;
+    since = seg.end;
   }
 
   // Maneuvering space: between a follow segment and the next, how far the robot went past the

@@ -118,6 +118,16 @@ TEST_CASE("evaluator: a row driven again after a row change is counted, a gap re
   const RunMetrics t = evaluate_run(two_rows(), touch);
   CHECK(t.rows_driven_again == 0);
   CHECK(t.rows_visited == 2);
+
+  // A touch of the next row, then row 0 driven again: the row change before the touch counts.
+  RunRecord touch_then_again = start_at(0.0, 0.01);
+  leg(touch_then_again, 10.0, 0.01, NavState::kFollowRow);
+  leg(touch_then_again, 11.0, 0.01, NavState::kExitRow);
+  leg(touch_then_again, 10.0, 0.45, NavState::kEnterRow);
+  leg(touch_then_again, 9.5, 0.47, NavState::kFollowRow);  // 0.5 m on row 1
+  leg(touch_then_again, 9.2, 0.03, NavState::kEnterRow);
+  leg(touch_then_again, 0.0, 0.02, NavState::kFollowRow);  // row 0 again
+  CHECK(evaluate_run(two_rows(), touch_then_again).rows_driven_again == 1);
 }
 
 TEST_CASE("evaluator: half a row missed, and distances of a weaving path", "[evaluator]") {
