@@ -122,25 +122,26 @@ std::string many_keys(int count) {
 
 TEST_CASE("many top-level keys are checked in near-linear time", "[config][cli][limits]") {
   TempDir dir;
-  const fs::path small = dir.path / "keys_20k.yaml";
+  const fs::path small = dir.path / "keys_10k.yaml";
   const fs::path large = dir.path / "many_keys.yaml";
-  write(small, many_keys(20000));
+  write(small, many_keys(10000));
   write(large, many_keys(80000));
   require_refused(check(large), large.string() + ":80005:1:", "key_17: duplicate key");
-  // Four times the keys: near-linear costs about four times the extra CPU over the small file,
-  // quadratic sixteen. Best of three, since a single run on a loaded machine is noisy; 20k and
-  // 80k keys (not 10k and 40k) so that the extras stand well above the process start's noise
-  // (10k/40k failed once more in a -j2 whole-suite run, 2026-12-25, and passed on its rerun).
+  // Eight times the keys: near-linear costs about eight times the extra CPU over the small
+  // file, quadratic 64 times; the bound is their geometric middle (~22). Best of three, since
+  // a single run on a loaded machine is noisy. A size ratio of 4 (10k/40k, then 20k/80k) left
+  // too little room: under -j2 load the CPU times read up to 1.5x high or low (two vCPUs that
+  // share a core), and the ratio crossed the bound of 8 (0.886 / 0.075 s, 2026-12-25).
   const double small_cpu = best_cpu_seconds(small);
   const double large_cpu = best_cpu_seconds(large);
   const double baseline = baseline_cpu_seconds();
-  // The floor: the small file's extra was ~0.06 s idle at 10k keys; under load a high baseline
-  // reading left it near 0 and the ratio read 8+ (failed once in a -j2 suite run beside other
-  // work). A quadratic loader costs seconds on the large file, still far over 8 x 0.05 s.
+  // The floor: the small file's extra is ~0.06 s idle; under load a high baseline reading left
+  // it near 0 (failed once in a -j2 suite run beside other work). A quadratic loader costs
+  // seconds on the large file, still far over 22 x 0.05 s.
   const double small_extra = std::max(small_cpu - baseline, 0.05);
   const double large_extra = large_cpu - baseline;
-  INFO("extra cpu: 20k keys " << small_extra << " s, 80k keys " << large_extra << " s");
-  CHECK(large_extra < 8.0 * small_extra);
+  INFO("extra cpu: 10k keys " << small_extra << " s, 80k keys " << large_extra << " s");
+  CHECK(large_extra < 22.0 * small_extra);
 }
 
 TEST_CASE("an include diamond is parsed once per file", "[config][cli][limits]") {
